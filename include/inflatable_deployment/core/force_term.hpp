@@ -1,0 +1,45 @@
+#pragma once
+/// @file force_term.hpp
+/// The plug-in interface of one force source (MuJoCo style: each source writes its own buffer,
+/// the Simulator sums them). The Simulator calls, per step, in the order of METHOD.md section 8:
+/// gas/pressure -> hinges -> membrane/cables/ties -> contact -> damping, then the update.
+/// Energy accounting is by kind:
+/// - Conservative: the term reports its potential energy; it enters the balance as potential.
+/// - External: the Simulator integrates its work sum f . (x(t+dt) - x(t-dt)) / 2.
+/// - Dissipative: same work integral, booked (negated) as dissipated energy.
+
+#include "inflatable_deployment/core/state.hpp"
+#include "inflatable_deployment/core/types.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+struct Model;
+
+enum class ForceKind { Conservative, External, Dissipative };
+
+/// What a term sees of the step.
+struct StepContext {
+  const Model& model;
+  State& state;          ///< x(t) in state.node_position, v in state.node_velocity
+  double time_s;         ///< t [s]
+  double dt_s;           ///< dt [s]
+};
+
+class ForceTerm {
+ public:
+  virtual ~ForceTerm() = default;
+  /// Short snake_case name used in diagnostics and profiles ("membrane", "pressure", ...).
+  virtual const char* name() const = 0;
+  virtual ForceKind kind() const = 0;
+  /// Before the forces of the step (e.g. the gas update). Default: nothing.
+  virtual void prepare(StepContext& /*ctx*/) {}
+  /// Writes this term's nodal forces [N] into `force` (3 x num_nodes, zeroed by the caller).
+  /// Returns the term's potential energy [J] (Conservative terms; others return 0).
+  virtual double compute(StepContext& ctx, Forces& force) = 0;
+  /// After positions were updated to x(t+dt) (e.g. volumes for the next gas step). Default: nothing.
+  virtual void finish(StepContext& /*ctx*/) {}
+};
+
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,255 @@
+#pragma once
+/// @file scenario.hpp
+/// The scenario schema: one YAML file describes a whole run. These plain structs (in-class
+/// defaults, SI units) are what the one loader (scenario_loader.hpp) produces, and what the node
+/// and deploy_sim consume. Each struct has validate(key_prefix) that throws ConfigError naming
+/// the key, the value and what was expected.
+///
+/// Top-level YAML layout (every key optional unless marked required):
+/// @code{.yaml}
+/// name: tube_validation                 # required, [a-z0-9_]
+/// description: "..."
+/// assembly: standalone                  # standalone | iae_antenna
+/// materials:                            # required, at least one membrane material
+///   kapton: {youngs_modulus_pa: 3.5e9, poisson_ratio: 0.35, thickness_m: 1.27e-4, density_kg_m3: 1450}
+/// cable_material: {youngs_modulus_pa: 131e9, diameter_m: 1.2e-3, density_kg_m3: 1440}
+/// members:                              # required, a list
+///   - {name: tube, type: tube, material: kapton, length_m: 0.2, section_radius_m: 0.012,
+///      rings: 21, nodes_per_ring: 12, refinement: 1,
+///      fold: {pattern: fold_in_half, segments: 2, included_angle_deg: 40, flattened_arc_radius_m: 0.1}}
+/// rigid_bodies: [{name: tip_column, member: tube, attach: tip_ring, mass_kg: 0.0757, radius_m: 0.005, height_m: 0.03}]
+/// gas: {specific_gas_constant_j_kgk: 296.798, heat_capacity_ratio: 1.4, ambient_pressure_pa: 1030,
+///       initial_pressure_pa: 1030, initial_temperature_k: 300.68}
+/// passages: [{name: fold, from: tube_0, to: tube_1, area_m2: 2e-5, ...}]
+/// valves: [{name: inlet, compartment: tube_0, mode: supply, ...}]
+/// valve_schedule: [{time_s: 0, valve: inlet, action: open, value: 1}]
+/// membrane: {wrinkling: true, slack_residual_factor: 0.001}
+/// hinges: {enabled: true}
+/// damping: {mass_proportional_ratio: 0.02, stiffness_proportional_ratio: 0.0}
+/// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false}
+/// gravity: {enabled: false, acceleration_m_s2: [0, 0, -9.81]}
+/// integrator: {time_step_s: 0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 0.5, threads: 0}
+/// output: {frame_interval_s: 0.01, history_interval_s: 0.001, tracked_nodes: [tip], dxf_times_s: []}
+/// @endcode
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace inflatable_deployment {
+namespace core {
+
+/// Isotropic membrane material. [Pa], [-], [m], [kg/m^3]
+struct MembraneMaterial {
+  std::string name;
+  double youngs_modulus_pa = 3.5e9;   ///< E [Pa]
+  double poisson_ratio = 0.35;        ///< nu [-], in (-1, 0.5)
+  double thickness_m = 1.27e-4;       ///< t [m]
+  double density_kg_m3 = 1450.0;      ///< rho [kg/m^3]
+  void validate(const std::string& key) const;
+};
+
+/// Tension-only cable material (Kevlar by default).
+struct CableMaterial {
+  double youngs_modulus_pa = 131e9;   ///< E [Pa]
+  double diameter_m = 1.2e-3;         ///< d [m], area pi d^2 / 4
+  double density_kg_m3 = 1440.0;      ///< rho [kg/m^3]
+  void validate(const std::string& key) const;
+};
+
+enum class MemberType { Tube, Torus, Lens };
+enum class FoldPattern { None, ZFold, FoldInHalf, Zigzag, LensFold };
+
+/// Fold pattern of one member (METHOD.md section 1). Fields unused by a pattern are ignored.
+struct FoldParams {
+  FoldPattern pattern = FoldPattern::None;
+  int segments = 1;                     ///< tube: number of Z-fold segments k (fold_in_half: 2)
+  double included_angle_deg = 180.0;    ///< tube fold_in_half: included angle between halves [deg]
+  double zfold_tilt_deg = 0.0;          ///< tube z_fold: tilt of each segment from the member axis' fold plane normal [deg] (0: fully stacked)
+  double flattened_arc_radius_m = 0.0;  ///< Eq 1: R2 > R1 [m]; 0 = default 4 R1
+  int sides = 24;                       ///< torus / lens circumferential zigzag: polygon sides n
+  double folded_axis_radius_m = 0.0;    ///< torus: folded axis circumradius r [m] (theta = acos(r/R))
+  double fold_ratio = 0.5;              ///< lens: folded radial extent / unfolded [-]
+  int meridional_folds = 2;             ///< lens: number of meridional Z-fold segments
+  double canopy_offset_m = 1e-3;        ///< lens: canopy nested this far under the reflector [m]
+  double folded_radius_m = 0.0;         ///< lens: radius of the circumferential zigzag [m]; 0 = derived
+  void validate(const std::string& key, MemberType type) const;
+};
+
+/// One inflatable member: geometry, mesh resolution, material and fold.
+struct MemberParams {
+  std::string name;
+  MemberType type = MemberType::Tube;
+  std::string material;                 ///< a key of `materials`
+  // tube
+  double length_m = 0.0;                ///< tube length L1 [m]
+  double section_radius_m = 0.0;        ///< tube R1 / torus r_s [m]
+  // torus
+  double axis_radius_m = 0.0;           ///< torus axis circle radius R [m]
+  // lens
+  double aperture_m = 0.0;              ///< lens aperture D [m]
+  double focal_length_m = 0.0;          ///< lens focal length f [m]
+  // mesh resolution at refinement 1
+  int rings = 5;                        ///< tube: rings along the length; torus: sections; lens: rings per surface
+  int nodes_per_ring = 6;               ///< nodes per ring / per torus section / per lens ring
+  int refinement = 1;                   ///< >= 1; multiplies rings-1 (or sections) and nodes per ring
+  FoldParams fold;
+  // placement (standalone assembly): base centre and axis direction
+  std::array<double, 3> base_position_m{{0.0, 0.0, 0.0}};
+  std::array<double, 3> axis{{0.0, 0.0, 1.0}};
+  bool fix_base = true;                 ///< tube: fix the base ring for the whole run
+  void validate(const std::string& key) const;
+};
+
+/// A rigid body attached to a ring of a member (the validation tube's tip column).
+struct RigidBodyParams {
+  std::string name;
+  std::string member;                   ///< member it is attached to
+  std::string attach = "tip_ring";      ///< tip_ring | base_ring
+  double mass_kg = 0.0;                 ///< [kg]
+  double radius_m = 0.0;                ///< solid cylinder radius [m] (inertia)
+  double height_m = 0.0;                ///< solid cylinder height [m] (inertia), centre height/2 beyond the ring
+  void validate(const std::string& key) const;
+};
+
+/// Ideal gas and ambient (METHOD.md section 3).
+struct GasParams {
+  double specific_gas_constant_j_kgk = 296.798;  ///< R_s [J/(kg K)] (nitrogen)
+  double heat_capacity_ratio = 1.4;              ///< k = c_p / c_v [-]
+  double ambient_pressure_pa = 0.0;              ///< P_ambient [Pa] (0: vacuum)
+  double initial_pressure_pa = 0.0;              ///< residual gas pressure in every compartment [Pa]
+  double initial_temperature_k = 293.15;         ///< residual gas temperature [K]
+  double minimum_volume_m3 = 0.0;                ///< clamp of V; 0 = 1e-4 x design volume per compartment
+  double max_substep_s = 0.0;                    ///< RK4 sub-step cap [s]; 0 = automatic
+  void validate(const std::string& key) const;
+};
+
+/// A passage between two compartments (an orifice that opens).
+struct PassageParams {
+  std::string name;
+  std::string from;                          ///< compartment name
+  std::string to;                            ///< compartment name
+  double area_m2 = 0.0;                      ///< fully open area [m^2]; 0 = section area / 10
+  double discharge_coefficient = 0.6;        ///< Cd [-]
+  double open_pressure_difference_pa = -1;   ///< opens (and stays open) once |P_from - P_to| exceeds this [Pa]; < 0 disables
+  std::string hinge;                         ///< hinge whose fold angle pinches the passage ("" none)
+  double closed_deflection_deg = 180.0;      ///< area 0 at or above this hinge deflection [deg]
+  double open_deflection_deg = 0.0;          ///< full area at or below this deflection [deg]; linear between
+  bool initially_open = false;
+  void validate(const std::string& key) const;
+};
+
+enum class ValveMode { Supply, MassFlow, Regulator };
+
+/// An inflation valve feeding one compartment.
+struct ValveParams {
+  std::string name;
+  std::string compartment;
+  ValveMode mode = ValveMode::Supply;
+  double supply_pressure_pa = 0.0;           ///< supply / regulator source pressure [Pa]
+  double supply_temperature_k = 293.15;      ///< [K]
+  double area_m2 = 0.0;                      ///< orifice area [m^2]
+  double discharge_coefficient = 0.6;        ///< Cd [-]
+  double mass_flow_kg_s = 0.0;               ///< mass_flow mode: imposed rate when fully open [kg/s]
+  double target_pressure_pa = 0.0;           ///< regulator: absolute pressure held in the compartment [Pa]
+  double initial_open_fraction = 0.0;        ///< [0, 1]
+  void validate(const std::string& key) const;
+};
+
+enum class ValveAction { Open, Close, SetFraction, SetMassFlow, SetTargetPressure };
+
+/// One scheduled valve command.
+struct ValveCommandParams {
+  double time_s = 0.0;
+  std::string valve;
+  ValveAction action = ValveAction::Open;
+  double value = 1.0;                        ///< fraction [-], mass flow [kg/s] or pressure [Pa]
+  void validate(const std::string& key) const;
+};
+
+struct MembraneParams {
+  bool wrinkling = true;                     ///< tension-field model on
+  double slack_residual_factor = 1e-3;       ///< stress factor of a slack triangle [-]
+  void validate(const std::string& key) const;
+};
+
+struct HingeParams {
+  bool enabled = true;                       ///< Eq 11 restoring moments on
+  double exponent_coefficient = 3.12;        ///< the 3.12 of Eq 11 [-]
+  void validate(const std::string& key) const;
+};
+
+struct DampingParams {
+  double mass_proportional_ratio = 0.0;      ///< c_i = 2 ratio omega_ref m_i; see integrator doc [-]
+  double reference_frequency_hz = 0.0;       ///< omega_ref / 2 pi; 0 = lowest estimate from the mesh
+  double stiffness_proportional_ratio = 0.0; ///< beta [s]: edge damping tension beta K_e d(eps)/dt
+  void validate(const std::string& key) const;
+};
+
+struct ContactParams {
+  bool enabled = true;
+  double thickness_m = 0.0;                  ///< h* [m]; 0 = derived from the folded mesh
+  double stiffness_n_m = 0.0;                ///< k_contact [N/m]; 0 = derived from E t
+  double damping_ratio = 0.0;                ///< contact damping as a fraction of critical [-]
+  bool edge_edge = false;                    ///< edge-edge proximity (not in the published method)
+  void validate(const std::string& key) const;
+};
+
+struct GravityParams {
+  bool enabled = false;
+  std::array<double, 3> acceleration_m_s2{{0.0, 0.0, -9.81}};
+  void validate(const std::string& key) const;
+};
+
+struct IntegratorParams {
+  double time_step_s = 0.0;                  ///< 0 = safety_factor x stable limit
+  double safety_factor = 0.9;                ///< fraction of the stable limit used when automatic
+  bool substep_if_unstable = false;          ///< a step above the limit is sub-stepped instead of refused
+  double duration_s = 1.0;                   ///< simulated time of a run [s]
+  int threads = 0;                           ///< 0 = all cores
+  double energy_blowup_factor = 1e3;         ///< pause when kinetic energy exceeds this x (work in + initial + 1 J)
+  void validate(const std::string& key) const;
+};
+
+struct OutputParams {
+  double frame_interval_s = 0.0;             ///< VTK frame interval [s]; 0 = duration / 100
+  double history_interval_s = 0.0;           ///< CSV history interval [s]; 0 = duration / 1000
+  std::vector<std::string> tracked_nodes;    ///< "tip", "<member>:<node>" or a node index
+  std::vector<double> dxf_times_s;           ///< configurations written as .dxf at these times
+  void validate(const std::string& key) const;
+};
+
+enum class AssemblyLayout { Standalone, IaeAntenna };
+
+/// The whole run.
+struct Scenario {
+  std::string name;
+  std::string description;
+  AssemblyLayout assembly = AssemblyLayout::Standalone;
+  std::map<std::string, MembraneMaterial> materials;
+  CableMaterial cable_material;
+  std::vector<MemberParams> members;
+  std::vector<RigidBodyParams> rigid_bodies;
+  GasParams gas;
+  std::vector<PassageParams> passages;
+  std::vector<ValveParams> valves;
+  std::vector<ValveCommandParams> valve_schedule;
+  MembraneParams membrane;
+  HingeParams hinges;
+  DampingParams damping;
+  ContactParams contact;
+  GravityParams gravity;
+  IntegratorParams integrator;
+  OutputParams output;
+  /// Checks every field and cross-references (materials, members, compartments, valves).
+  void validate() const;
+};
+
+const char* toString(MemberType type);
+const char* toString(FoldPattern pattern);
+const char* toString(ValveMode mode);
+const char* toString(ValveAction action);
+
+}  // namespace core
+}  // namespace inflatable_deployment

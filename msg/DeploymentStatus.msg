@@ -1,0 +1,22 @@
+# Run status, stamped with simulated time.
+Header header
+string scenario
+float64 sim_time           # [s]
+float64 duration           # configured run length [s]
+float64 progress           # sim_time / duration [0, 1]
+float64 real_time_factor   # achieved sim time per wall time over the last second [-]
+uint64 steps
+float64 time_step          # [s]
+bool paused
+string pause_reason        # diagnostic when paused by the numerical guard
+float64 kinetic_energy     # [J]
+float64 strain_energy      # [J]
+float64 external_work      # work of pressure and other loads [J]
+float64 dissipated_energy  # [J]
+float64 energy_balance_error  # relative [-]
+uint32 active_contacts
+float64 min_gap            # [m]
+float64 max_penetration    # [m]
+uint32 crossings
+string[] hinge_names
+float64[] hinge_included_angles  # [deg]

@@ -1,0 +1,44 @@
+#include "inflatable_deployment/core/assembly.hpp"
+
+#include <algorithm>
+#include <utility>
+
+namespace inflatable_deployment {
+namespace core {
+
+namespace {
+template <typename Items>
+int indexByName(const Items& items, const std::string& name) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (items[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+}  // namespace
+
+int Assembly::compartmentIndex(const std::string& name) const { return indexByName(compartments, name); }
+int Assembly::hingeIndex(const std::string& name) const { return indexByName(hinges, name); }
+int Assembly::memberIndex(const std::string& name) const { return indexByName(members, name); }
+
+Eigen::Matrix2Xi uniqueEdges(const Triangles& triangles) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(static_cast<size_t>(triangles.cols()) * 3);
+  for (int t = 0; t < triangles.cols(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles(k, t);
+      const int b = triangles((k + 1) % 3, t);
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  Eigen::Matrix2Xi out(2, static_cast<int>(edges.size()));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    out(0, static_cast<int>(e)) = edges[e].first;
+    out(1, static_cast<int>(e)) = edges[e].second;
+  }
+  return out;
+}
+
+}  // namespace core
+}  // namespace inflatable_deployment
