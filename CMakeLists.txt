@@ -87,7 +87,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_options(${name} PRIVATE ${IDP_WARNINGS})
     target_compile_definitions(${name} PRIVATE
       IDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IDP_DEPLOY_SIM="$<TARGET_FILE:deploy_sim>")
-    target_link_libraries(${name} inflatable_deployment_core)
+    target_link_libraries(${name} inflatable_deployment_core ${GTEST_MAIN_LIBRARIES})
     add_dependencies(${name} deploy_sim)
   endforeach()
 

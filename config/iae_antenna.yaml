@@ -1,0 +1,131 @@
+# The inflatable antenna (like NASA's Inflatable Antenna Experiment, METHOD.md section 1.5).
+# Three Z-folded tubes from a fixed base carry a zigzag-folded torus; the lens (reflector +
+# canopy, one compartment) hangs inside the torus on 24 Kevlar cables. Paper resolution:
+# 596 nodes, 1152 triangles. Tubes and torus are inflated first to 23.6 kPa (gauge), then the
+# lens to 100 Pa. Passages between neighbouring compartments open as their fold straightens.
+name: iae_antenna
+description: "IAE-like antenna: D = 6 m, f = 7.5 m lens, 3 tubes of 8.05 m, torus 7.5 / 7.0 m"
+assembly: iae_antenna
+
+materials:
+  kapton: {youngs_modulus_pa: 3.5e9, poisson_ratio: 0.35, thickness_m: 1.27e-4, density_kg_m3: 1450.0}
+cable_material: {youngs_modulus_pa: 131.0e9, diameter_m: 1.2e-3, density_kg_m3: 1440.0}
+
+members:
+  - name: tube_1
+    type: tube
+    material: kapton
+    length_m: 8.0498
+    section_radius_m: 0.06
+    rings: 5
+    nodes_per_ring: 6
+    refinement: 1
+    fold: {pattern: z_fold, segments: 4, flattened_arc_radius_m: 0.24}
+  - name: tube_2
+    type: tube
+    material: kapton
+    length_m: 8.0498
+    section_radius_m: 0.06
+    rings: 5
+    nodes_per_ring: 6
+    refinement: 1
+    fold: {pattern: z_fold, segments: 4, flattened_arc_radius_m: 0.24}
+  - name: tube_3
+    type: tube
+    material: kapton
+    length_m: 8.0498
+    section_radius_m: 0.06
+    rings: 5
+    nodes_per_ring: 6
+    refinement: 1
+    fold: {pattern: z_fold, segments: 4, flattened_arc_radius_m: 0.24}
+  - name: torus
+    type: torus
+    material: kapton
+    axis_radius_m: 3.625              # outer diameter 7.5 m, inner 7.0 m
+    section_radius_m: 0.125
+    rings: 24                         # sections around the axis
+    nodes_per_ring: 6
+    refinement: 1
+    fold: {pattern: zigzag, sides: 24, folded_axis_radius_m: 1.8, flattened_arc_radius_m: 0.5}
+  - name: lens
+    type: lens
+    material: kapton
+    aperture_m: 6.0
+    focal_length_m: 7.5
+    rings: 8                          # per surface, plus the apex; the rim is shared
+    nodes_per_ring: 24
+    refinement: 1
+    fold: {pattern: lens_fold, fold_ratio: 0.5, sides: 24, meridional_folds: 2, canopy_offset_m: 0.001}
+
+gas:
+  specific_gas_constant_j_kgk: 296.798   # nitrogen
+  heat_capacity_ratio: 1.4
+  ambient_pressure_pa: 0.0                # orbit
+  initial_pressure_pa: 10.0               # residual gas
+  initial_temperature_k: 293.15
+
+passages:
+  - {name: tube_1_passage_0, from: tube_1_0, to: tube_1_1, hinge: tube_1_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_1_passage_1, from: tube_1_1, to: tube_1_2, hinge: tube_1_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_1_passage_2, from: tube_1_2, to: tube_1_3, hinge: tube_1_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_2_passage_0, from: tube_2_0, to: tube_2_1, hinge: tube_2_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_2_passage_1, from: tube_2_1, to: tube_2_2, hinge: tube_2_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_2_passage_2, from: tube_2_2, to: tube_2_3, hinge: tube_2_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_3_passage_0, from: tube_3_0, to: tube_3_1, hinge: tube_3_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_3_passage_1, from: tube_3_1, to: tube_3_2, hinge: tube_3_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_3_passage_2, from: tube_3_2, to: tube_3_3, hinge: tube_3_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: torus_passage_0, from: torus_23, to: torus_0, hinge: torus_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_1, from: torus_0, to: torus_1, hinge: torus_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_2, from: torus_1, to: torus_2, hinge: torus_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_3, from: torus_2, to: torus_3, hinge: torus_hinge_3, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_4, from: torus_3, to: torus_4, hinge: torus_hinge_4, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_5, from: torus_4, to: torus_5, hinge: torus_hinge_5, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_6, from: torus_5, to: torus_6, hinge: torus_hinge_6, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_7, from: torus_6, to: torus_7, hinge: torus_hinge_7, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_8, from: torus_7, to: torus_8, hinge: torus_hinge_8, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_9, from: torus_8, to: torus_9, hinge: torus_hinge_9, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_10, from: torus_9, to: torus_10, hinge: torus_hinge_10, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_11, from: torus_10, to: torus_11, hinge: torus_hinge_11, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_12, from: torus_11, to: torus_12, hinge: torus_hinge_12, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_13, from: torus_12, to: torus_13, hinge: torus_hinge_13, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_14, from: torus_13, to: torus_14, hinge: torus_hinge_14, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_15, from: torus_14, to: torus_15, hinge: torus_hinge_15, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_16, from: torus_15, to: torus_16, hinge: torus_hinge_16, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_17, from: torus_16, to: torus_17, hinge: torus_hinge_17, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_18, from: torus_17, to: torus_18, hinge: torus_hinge_18, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_19, from: torus_18, to: torus_19, hinge: torus_hinge_19, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_20, from: torus_19, to: torus_20, hinge: torus_hinge_20, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_21, from: torus_20, to: torus_21, hinge: torus_hinge_21, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_22, from: torus_21, to: torus_22, hinge: torus_hinge_22, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+  - {name: torus_passage_23, from: torus_22, to: torus_23, hinge: torus_hinge_23, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
+
+valves:
+  - {name: tube_1_inlet, compartment: tube_1_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: tube_2_inlet, compartment: tube_2_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: tube_3_inlet, compartment: tube_3_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: torus_inlet_0, compartment: torus_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: torus_inlet_8, compartment: torus_8, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: torus_inlet_16, compartment: torus_16, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: lens_inlet, compartment: lens, mode: regulator, supply_pressure_pa: 10000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 100.0}
+
+valve_schedule:                       # tubes and torus first, then the lens
+  - {time_s: 0.0, valve: tube_1_inlet, action: open}
+  - {time_s: 0.0, valve: tube_2_inlet, action: open}
+  - {time_s: 0.0, valve: tube_3_inlet, action: open}
+  - {time_s: 0.0, valve: torus_inlet_0, action: open}
+  - {time_s: 0.0, valve: torus_inlet_8, action: open}
+  - {time_s: 0.0, valve: torus_inlet_16, action: open}
+  - {time_s: 2.0, valve: lens_inlet, action: open}
+
+membrane: {wrinkling: true, slack_residual_factor: 0.001}
+hinges: {enabled: true, exponent_coefficient: 3.12}
+damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 0.0, stiffness_proportional_ratio: 0.0}
+contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
+gravity: {enabled: false}
+integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 4.0, threads: 0}
+output:
+  frame_interval_s: 0.05
+  history_interval_s: 0.005
+  tracked_nodes: []
+  dxf_times_s: [0.0]
