@@ -70,6 +70,11 @@ struct State {
   std::vector<double> passage_open_fraction;       ///< [0, 1]
   std::vector<double> passage_opened_at_s;         ///< first time open, < 0 if never [s]
   std::vector<double> passage_mass_flow;           ///< from -> to [kg/s]
+  std::vector<char> passage_latched_open;          ///< 1 once the pressure threshold (or initially_open) latched it open
+  int valve_schedule_next = 0;                     ///< next entry of the time-sorted valve schedule to apply
+  long long valve_commands_rejected = 0;           ///< run-time valve commands rejected so far
+  std::string valve_command_last_error;            ///< message of the last rejected valve command
+  int gas_substeps = 0;                            ///< RK4 sub-steps used by the last gas step
 
   // hinges
   std::vector<double> hinge_included_angle_rad;    ///< angle between the two segment axes [rad]
