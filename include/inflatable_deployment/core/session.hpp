@@ -1,0 +1,97 @@
+#pragma once
+/// @file session.hpp
+/// One deployment run, ready to step: built from one Scenario into its Assembly (fold models),
+/// Model, Simulator with every force term (membrane, cables, ties, damping, gravity, gas and
+/// pressure, hinges, contact) and State. Shared by deployment_node and deploy_sim so that both
+/// run exactly the same physics from the same schema.
+///
+/// Threading: step(), reset() and state() belong to one thread (the simulation thread). Valve
+/// requests may be queued from any thread (queueValveRequest is thread-safe); they are applied
+/// between steps, in the order received.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/scenario.hpp"
+#include "inflatable_deployment/core/state.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+class Simulator;
+
+/// A run-time valve command (from a service, a topic or the schedule).
+struct ValveRequest {
+  enum class Kind { OpenFraction = 0, MassFlow = 1, TargetPressure = 2 };
+  std::string valve;                 ///< valve name
+  Kind kind = Kind::OpenFraction;
+  double value = 0.0;                ///< fraction [0, 1], mass flow [kg/s] (>= 0) or absolute pressure [Pa] (> 0)
+};
+
+/// Per-term wall-time profile of the steps taken so far.
+struct TermProfile {
+  std::string name;
+  double seconds = 0.0;              ///< accumulated wall time [s]
+};
+
+class DeploymentSession {
+ public:
+  /// Builds everything; throws ConfigError (bad scenario) or NumericalError (e.g. a requested
+  /// step above the stability limit, an interpenetrating folded start).
+  explicit DeploymentSession(const Scenario& scenario);
+  ~DeploymentSession();
+  DeploymentSession(const DeploymentSession&) = delete;
+  DeploymentSession& operator=(const DeploymentSession&) = delete;
+
+  const Model& model() const { return *model_; }
+  const Scenario& scenario() const { return model_->scenario; }
+  const State& state() const { return state_; }
+
+  /// One structural step (applies queued valve requests first). False if the run is paused.
+  bool step();
+  /// Back to the folded start at t = 0 (pending requests are dropped).
+  void reset();
+  /// Clears a numerical-guard pause so that stepping may be retried (user's decision).
+  void clearPause();
+  /// dt in use [s] and the estimated stability limit [s].
+  double timeStep() const;
+  double stableTimeStep() const;
+  /// True once state().time_s reached the scenario's integrator.duration_s.
+  bool finished() const;
+
+  /// Checks a request against the model (name, range); "" if valid, else the message.
+  std::string validateValveRequest(const ValveRequest& request) const;
+  /// Validates and queues a request (thread-safe). False with *error set if refused.
+  bool queueValveRequest(const ValveRequest& request, std::string* error);
+  /// Number of requests queued and not yet applied (thread-safe).
+  size_t pendingValveRequests() const;
+
+  /// Wall time spent in each force term and in the update so far.
+  std::vector<TermProfile> profile() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Model> model_;
+  std::unique_ptr<Impl> impl_;
+  State state_;
+};
+
+/// Per-member deployment measures of a configuration (METHOD.md section 9).
+struct MemberMeasures {
+  std::string name;
+  MemberType type = MemberType::Tube;
+  double tube_length_m = 0.0;            ///< tube: polyline length through the ring centroids [m]
+  double torus_outer_diameter_m = 0.0;   ///< torus: 2 x max distance of section nodes from the axis [m]
+  double torus_inner_diameter_m = 0.0;   ///< torus: 2 x min distance [m]
+  double lens_rms_error_m = 0.0;         ///< lens: RMS deviation of the reflector from its design paraboloid [m]
+  double lens_best_fit_focal_length_m = 0.0;  ///< lens: focal length of the best-fit paraboloid [m]
+  double measure = 0.0;                  ///< the member's main measure (length, outer diameter, focal length)
+};
+
+/// Measures of every member at positions x (3 x num_nodes).
+std::vector<MemberMeasures> measureMembers(const Model& model, const Positions& x);
+
+}  // namespace core
+}  // namespace inflatable_deployment

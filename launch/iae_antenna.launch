@@ -1,0 +1,34 @@
+<launch>
+  <!-- iae_antenna: live deployment of config/iae_antenna.yaml.
+       rviz:=true opens rviz/deployment.rviz; record:=true records every node topic and /tf into bag:=;
+       rate:= is the real-time factor (<= 0: as fast as possible); set:= is a list of scenario overrides,
+       e.g. set:="['integrator.duration_s=0.2', 'members.tube.refinement=2']". -->
+  <arg name="scenario" default="$(find inflatable_deployment)/config/iae_antenna.yaml"/>
+  <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="deployment"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="/tmp/iae_antenna.bag"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="color_by" default="member"/>
+  <arg name="marker_rate_hz" default="30.0"/>
+  <arg name="set" default="[]"/>
+  <arg name="autostart" default="true"/>
+  <arg name="use_sim_time" default="true"/>
+
+  <!-- rviz, rosbag and controllers follow the simulated time the node publishes on /clock -->
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+
+  <node pkg="inflatable_deployment" type="deployment_node" name="deployment" output="screen" required="true">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="real_time_factor" value="$(arg rate)"/>
+    <param name="color_by" value="$(arg color_by)"/>
+    <param name="marker_rate_hz" value="$(arg marker_rate_hz)"/>
+    <param name="autostart" value="$(arg autostart)"/>
+    <rosparam param="set" subst_value="true">$(arg set)</rosparam>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find inflatable_deployment)/rviz/$(arg rviz_config).rviz"/>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) -e '/clock|/tf|/tf_static|/deployment/.*'"/>
+</launch>
