@@ -1,0 +1,78 @@
+#pragma once
+/// @file gas_network.hpp
+/// Time integration of the compartment network (METHOD.md section 3, Eq 9 corrected).
+///
+/// Per compartment j, state (m_j, U_j), with P_j = (k - 1) U_j / V_j, T_j = U_j / (m_j c_v):
+///   dm_j/dt = sum(inflow) - sum(outflow)
+///   dU_j/dt = c_p sum(inflow T_upstream) - c_p T_j sum(outflow) - P_j dV_j/dt
+/// Each orifice flow is subtracted from one compartment and added to the other with the same
+/// number, so total mass and energy (U + pressure work) are conserved to round-off.
+///
+/// advanceGas() integrates over one structural step [t, t + dt] by classic RK4 with the volume
+/// linear across the step, V_j(t + s) = max(V_j + dV_j/dt s, V_min,j), sub-stepped when stiff:
+/// each sub-step h <= substep_stiffness_factor / lambda_max (and <= max_substep_s if > 0), with
+/// lambda the fastest relaxation rate of the network estimated at the start of the sub-step:
+///   orifice:  k R_s (|d mdot/d P_u| T_u / V_u + |d mdot/d P_d| T_d / V_d)  (~ (d mdot/d m) of both sides)
+///   volume:   (k - 1) |dV/dt| / V   (adiabatic compression)
+/// A sub-step that would make a mass or an energy negative is retried at half the size.
+
+#include <vector>
+
+#include "inflatable_deployment/core/gas/gas_model.hpp"
+#include "inflatable_deployment/core/state.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+/// Instantaneous flows of the network [kg/s].
+struct GasFlows {
+  std::vector<double> valve;              ///< into the valve's compartment (num_valves)
+  std::vector<double> passage;            ///< from -> to (num_passages)
+  std::vector<double> vent;               ///< out of the vent's compartment (num_vents)
+  std::vector<double> compartment_in;     ///< total inflow (num_compartments)
+  std::vector<double> compartment_out;    ///< total outflow (num_compartments)
+  void resize(size_t compartments, size_t valves, size_t passages, size_t vents);
+};
+
+/// Scratch buffers of advanceGas(), sized on first use and reused (no allocation per step).
+struct GasWorkspace {
+  std::vector<double> mass, energy, stage_mass, stage_energy;  // (num_compartments)
+  std::vector<double> volume, volume_rate;                     // at the stage time (num_compartments)
+  std::vector<double> dmass[4], denergy[4];                    // RK4 stage rates
+  GasFlows stage_flows[4];                                     // RK4 stage flows
+  GasFlows step_flows;                                         // step-averaged flows
+};
+
+/// Diagnostics of one advanceGas() call.
+struct GasStepReport {
+  int substeps = 0;             ///< RK4 sub-steps taken
+  int halvings = 0;             ///< sub-steps retried at half size (positivity)
+  double smallest_substep_s = 0.0;
+  double fastest_rate_1_s = 0.0;  ///< largest lambda met [1/s]
+};
+
+/// Gas rates at (m, U) with volumes V and volume rates dV/dt (all num_compartments), using the
+/// valve and passage settings of `state`; `flows` (if non-null, sized by the caller) receives
+/// the instantaneous flows.
+void gasRates(const GasModel& model, const State& state, const double* mass, const double* energy,
+              const double* volume, const double* volume_rate, double* dmass, double* denergy, GasFlows* flows);
+
+/// Advances m, U of `state` over dt_s (see file doc); uses state.compartment_volume (V(t)) and
+/// compartment_volume_rate; writes the step-averaged flows (compartment_mass_flow_in/out,
+/// valve_mass_flow, passage_mass_flow), gas_substeps, and P, T at the end of the step with the
+/// extrapolated volume V + dV/dt dt (finish of the structural step replaces V by the measured
+/// one and calls updateGasDerived()). Non-finite results leave the gas unchanged and pause the
+/// run (state.pause) with a diagnostic.
+GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWorkspace& workspace);
+
+/// Fold deflection [rad] of a passage's hinge at positions x: the angle between the segment
+/// axes (centroid ring_a -> ring, ring -> ring_b); 0 straight, pi folded back.
+double passageHingeDeflection(const GasPassage& passage, const Positions& x);
+
+/// Applies the passage opening law (GasPassage doc) at time t with the current pressures and
+/// positions: latches on the pressure threshold, sets passage_open_fraction and records
+/// passage_opened_at_s the first time a passage opens.
+void updatePassages(const GasModel& model, const Positions& x, double time_s, State& state);
+
+}  // namespace core
+}  // namespace inflatable_deployment

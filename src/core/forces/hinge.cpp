@@ -1,0 +1,111 @@
+#include "inflatable_deployment/core/forces/hinge.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "inflatable_deployment/core/model.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+namespace {
+Vec3 centroid(const IndexList& ring, const Positions& x) {
+  Vec3 c = Vec3::Zero();
+  for (int node : ring) c += x.col(node);
+  return c / static_cast<double>(std::max<size_t>(ring.size(), 1));
+}
+}  // namespace
+
+double hingeMoment(double dp, double r, double e, double t, double theta, double c) {
+  if (!(dp > 0.0) || !(theta > 0.0) || !(r > 0.0)) return 0.0;
+  const double saturation = kPi * dp * r * r * r;
+  const double exponent = c * e * t / (dp * r) * std::tan(0.5 * std::min(theta, kPi));
+  return saturation * -std::expm1(-exponent);
+}
+
+HingeGeometry hingeGeometry(const Hinge& hinge, const Positions& x) {
+  HingeGeometry g;
+  const Vec3 a = centroid(hinge.ring, x) - centroid(hinge.ring_a, x);
+  const Vec3 b = centroid(hinge.ring_b, x) - centroid(hinge.ring, x);
+  const Vec3 normal = a.cross(b);
+  const double sine = normal.norm();
+  g.deflection_rad = std::atan2(sine, a.dot(b));
+  g.included_rad = kPi - g.deflection_rad;
+  if (sine > 1e-12 * a.norm() * b.norm()) g.axis = normal / sine;
+  return g;
+}
+
+void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Eigen::VectorXd& node_mass,
+                            const Vec3& torque, Forces& out) {
+  // Centre of mass and inertia tensor about it.
+  double mass = 0.0;
+  Vec3 com = Vec3::Zero();
+  for (int i : nodes) {
+    mass += node_mass(i);
+    com += node_mass(i) * x.col(i);
+  }
+  if (!(mass > 0.0)) return;
+  com /= mass;
+  Mat3 inertia = Mat3::Zero();
+  for (int i : nodes) {
+    const Vec3 r = x.col(i) - com;
+    inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+  }
+  // Angular acceleration of the segment as a rigid body, then f_i = m_i alpha x r_i.
+  const Vec3 alpha = inertia.completeOrthogonalDecomposition().solve(torque);
+  for (int i : nodes) out.col(i) += node_mass(i) * alpha.cross(x.col(i) - com);
+}
+
+HingeTerm::HingeTerm(const Model& model)
+    : enabled_(model.scenario.hinges.enabled),
+      exponent_coefficient_(model.scenario.hinges.exponent_coefficient),
+      ambient_pressure_pa_(model.scenario.gas.ambient_pressure_pa) {
+  const Assembly& assembly = model.assembly;
+  for (const Hinge& hinge : assembly.hinges) {
+    const MemberMesh& member = assembly.members.at(static_cast<size_t>(hinge.member));
+    const MembraneMaterial& material = assembly.materials.at(static_cast<size_t>(member.material));
+    youngs_modulus_.push_back(material.youngs_modulus_pa);
+    thickness_.push_back(material.thickness_m);
+  }
+}
+
+double HingeTerm::compute(StepContext& ctx, Forces& force) {
+  const Assembly& assembly = ctx.model.assembly;
+  State& state = ctx.state;
+  const size_t nh = assembly.hinges.size();
+  state.hinge_included_angle_rad.resize(nh);
+  state.hinge_deflection_rad.resize(nh);
+  state.hinge_moment_nm.resize(nh);
+  for (size_t h = 0; h < nh; ++h) {
+    const Hinge& hinge = assembly.hinges[h];
+    const HingeGeometry g = hingeGeometry(hinge, state.node_position);
+    state.hinge_included_angle_rad[h] = g.included_rad;
+    state.hinge_deflection_rad[h] = g.deflection_rad;
+
+    // Gauge pressure near the hinge: mean of the two compartments, clamped at 0.
+    double gauge = 0.0;
+    int count = 0;
+    for (int j : {hinge.compartment_a, hinge.compartment_b}) {
+      if (j >= 0 && static_cast<size_t>(j) < state.compartment_pressure.size()) {
+        gauge += state.compartment_pressure[static_cast<size_t>(j)] - ambient_pressure_pa_;
+        ++count;
+      }
+    }
+    gauge = count > 0 ? std::max(gauge / count, 0.0) : 0.0;
+
+    const double moment = enabled_ ? hingeMoment(gauge, hinge.section_radius_m, youngs_modulus_[h], thickness_[h],
+                                                 g.deflection_rad, exponent_coefficient_)
+                                   : 0.0;
+    state.hinge_moment_nm[h] = moment;
+    if (moment > 0.0 && g.axis.squaredNorm() > 0.0) {
+      // +M n turns segment a towards b, -M n turns b towards a: the fold opens.
+      addTorqueAsNodalForces(hinge.nodes_a, state.node_position, ctx.model.node_mass, moment * g.axis, force);
+      addTorqueAsNodalForces(hinge.nodes_b, state.node_position, ctx.model.node_mass, -moment * g.axis, force);
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace core
+}  // namespace inflatable_deployment
