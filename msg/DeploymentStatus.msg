@@ -18,5 +18,7 @@ uint32 active_contacts
 float64 min_gap            # [m]
 float64 max_penetration    # [m]
 uint32 crossings
+uint64 valve_requests_applied   # valve requests (services, topic) applied so far
+uint64 valve_requests_rejected  # refused at the service/topic or when applied
 string[] hinge_names
 float64[] hinge_included_angles  # [deg]

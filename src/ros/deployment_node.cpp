@@ -221,6 +221,8 @@ void DeploymentNode::publishState(const ros::WallTimerEvent&) {
   status.min_gap = s.contact.min_gap_m;
   status.max_penetration = s.contact.max_penetration_m;
   status.crossings = static_cast<uint32_t>(s.contact.total_crossings);
+  status.valve_requests_applied = session_->valveRequestsApplied();
+  status.valve_requests_rejected = session_->valveRequestsRejected();
   for (size_t h = 0; h < model.assembly.hinges.size(); ++h) {
     status.hinge_names.push_back(model.assembly.hinges[h].name);
     status.hinge_included_angles.push_back(

@@ -51,7 +51,7 @@ class DeploymentSession {
 
   /// One structural step (applies queued valve requests first). False if the run is paused.
   bool step();
-  /// Back to the folded start at t = 0 (pending requests are dropped).
+  /// Back to the folded start at t = 0 (requests queued meanwhile are kept and applied next).
   void reset();
   /// Clears a numerical-guard pause so that stepping may be retried (user's decision).
   void clearPause();
@@ -67,6 +67,10 @@ class DeploymentSession {
   bool queueValveRequest(const ValveRequest& request, std::string* error);
   /// Number of requests queued and not yet applied (thread-safe).
   size_t pendingValveRequests() const;
+  /// Requests applied so far / refused so far (at queueing or when applied), over the session's
+  /// lifetime (reset does not clear them; thread-safe).
+  unsigned long long valveRequestsApplied() const;
+  unsigned long long valveRequestsRejected() const;
 
   /// Wall time spent in each force term and in the update so far.
   std::vector<TermProfile> profile() const;
