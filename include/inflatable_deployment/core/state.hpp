@@ -24,6 +24,10 @@ struct EnergyState {
   double gas_internal = 0.0;     ///< sum of U_j of the gas [J] (reported, outside the balance)
   /// |kinetic + strain + contact + dissipated - initial - external_work| / max(scale, 1e-30)
   double balance_relative_error = 0.0;
+  double potential_other = 0.0;  ///< potential of other Conservative terms (gravity, added terms) [J], in the balance
+  double external_work_sum = 0.0;  ///< running sum of f.(x(t+dt) - x(t-dt))/2 of External terms (through t + dt/2) [J]
+  double damping_work_sum = 0.0;   ///< same for Dissipative terms and the update's mass damping (<= 0) [J]
+  double time_s = 0.0;           ///< time the energies refer to: t of the last step's forces (state.time_s - dt) [s]
 };
 
 /// Self-contact diagnostics of the last step.
@@ -33,6 +37,11 @@ struct ContactDiagnostics {
   double max_penetration_m = 0.0; ///< deepest h* - |h| among active pairs [m]
   int crossings = 0;              ///< nodes that changed side of a nearby triangle this step (should stay 0)
   long long total_crossings = 0;  ///< cumulative over the run
+  int candidate_pairs = 0;        ///< node-triangle pairs within the memory band 2 h*, projection inside
+  int edge_edge_contacts = 0;     ///< edge-edge pairs within h* (included in active_contacts)
+  int first_crossing_node = -1;   ///< lowest node that crossed this step, -1 if none
+  double thickness_m = 0.0;       ///< h* in use [m]
+  double energy_j = 0.0;          ///< penalty energy of the active pairs [J]
 };
 
 /// Why the run is paused (numerical guard), empty if running.
@@ -80,6 +89,12 @@ struct State {
   std::vector<double> hinge_included_angle_rad;    ///< angle between the two segment axes [rad]
   std::vector<double> hinge_deflection_rad;        ///< pi - included [rad]
   std::vector<double> hinge_moment_nm;             ///< Eq 11 moment applied [N m]
+
+  // rigid bodies (model.rigid_bodies), integrated as clusters with their attached nodes
+  Eigen::Matrix3Xd rigid_body_position;             ///< cluster COM c(t) [m] 3 x num_bodies
+  Eigen::Matrix3Xd rigid_body_position_prev;        ///< c(t - dt) [m] 3 x num_bodies
+  Eigen::Matrix4Xd rigid_body_orientation;          ///< body -> world quaternion (w, x, y, z) [-] 4 x num_bodies
+  Eigen::Matrix3Xd rigid_body_angular_momentum;     ///< L(t - dt/2) about the COM, world frame [N m s] 3 x num_bodies
 
   EnergyState energy;
   ContactDiagnostics contact;

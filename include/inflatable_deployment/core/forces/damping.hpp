@@ -1,0 +1,32 @@
+#pragma once
+/// @file damping.hpp
+/// Viscous damping (METHOD.md 2 and Eq 19).
+/// - Mass-proportional, per node: c_i = 2 zeta omega_ref m_i (Model::node_damping), zeta =
+///   damping.mass_proportional_ratio, omega_ref = 2 pi reference_frequency_hz or, if that is 0,
+///   pi c_min / L_max (the lowest longitudinal estimate of the unstressed mesh). So zeta is the
+///   damping ratio at omega_ref (a mode at omega gets zeta omega_ref / omega). It is applied
+///   inside the central-difference update, Eqs 21-23 (implicit in x(t+dt), no stability cost);
+///   the Simulator books its work -c_i |x(t+dt) - x(t-dt)|^2 / (4 dt) as dissipated.
+/// - Stiffness-proportional, on edge strain rates (this term, Dissipative, when beta > 0):
+///   T_d = beta K_e d(eps)/dt with d(eps_k)/dt = d_k . (v_{k+1} - v_k) / L_k^2, v the last
+///   half-step velocity (x(t) - x(t-dt)) / dt; the full K_e is used whatever the wrinkling state.
+
+#include "inflatable_deployment/core/force_term.hpp"
+#include "inflatable_deployment/core/model.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+class StiffnessDampingTerm : public ForceTerm {
+ public:
+  explicit StiffnessDampingTerm(const Model& model);
+  const char* name() const override { return "damping"; }
+  ForceKind kind() const override { return ForceKind::Dissipative; }
+  double compute(StepContext& ctx, Forces& force) override;
+
+ private:
+  Eigen::Matrix<double, 9, Eigen::Dynamic> corner_force_;  ///< [N] 9 x num_triangles
+};
+
+}  // namespace core
+}  // namespace inflatable_deployment

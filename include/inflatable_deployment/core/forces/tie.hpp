@@ -1,0 +1,21 @@
+#pragma once
+/// @file tie.hpp
+/// Ties: stiff bilateral springs joining members (Assembly::ties). Stiffness chosen by
+/// buildModel(): k_tie = ModelOptions::tie_stiffness_factor (1) x the smaller of the two nodes'
+/// summed axial stiffness of incident membrane edges, so a tie is as stiff as the membrane around
+/// its nodes and never much faster than it; ties are in the stable-step estimate (integrator.hpp).
+
+#include "inflatable_deployment/core/forces/cable.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+class TieTerm : public ForceTerm {
+ public:
+  const char* name() const override { return "tie"; }
+  ForceKind kind() const override { return ForceKind::Conservative; }
+  double compute(StepContext& ctx, Forces& force) override;
+};
+
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,76 @@
+#pragma once
+/// @file integrator.hpp
+/// Explicit central-difference integration (METHOD.md 7, Eqs 20-24): the stable time step
+/// estimate, the choice of dt, and deterministic parallel sums.
+///
+/// Stable step rule:
+/// - membrane: dt_m = 0.866 min_k (h_k / c_k), h_k the smallest rest altitude of triangle k,
+///   c_k = sqrt(E / (rho (1 - nu^2))); omega_m = 2 / dt_m.
+/// - bars (cables, ties): Gershgorin bound on M^-1 K, omega_b^2 = max_i 2 sum_{bars at i} k / m_i
+///   over the free nodes.
+/// - together (Weyl): omega_max^2 = omega_m^2 + omega_b^2, dt_0 = 2 / omega_max.
+/// - damping: xi = zeta omega_ref / omega_max + beta omega_max / 2 (mass- and stiffness-
+///   proportional damping ratios at omega_max), dt_limit = dt_0 (sqrt(1 + xi^2) - xi).
+/// The estimate is on the rest geometry; a large stretch raises the wave speed (Green strain
+/// stiffening), which the safety factor (0.9 by default) covers.
+
+#include <algorithm>
+#include <vector>
+
+#include "inflatable_deployment/core/model.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+struct StableStepEstimate {
+  double membrane_s = 0.0;          ///< 0.866 h_min / c [s] (inf without triangles)
+  double bars_s = 0.0;              ///< 2 / omega_b [s] (inf without cables and ties)
+  double undamped_s = 0.0;          ///< 2 / omega_max [s]
+  double damping_ratio = 0.0;       ///< xi at omega_max [-]
+  double limit_s = 0.0;             ///< the stable limit [s]
+};
+
+/// The stability limit of the model (rule above).
+StableStepEstimate estimateStableTimeStep(const Model& model);
+
+struct TimeStepChoice {
+  double step_s = 0.0;              ///< dt of one Simulator::step() [s]
+  int substeps = 1;                 ///< sub-steps per step (substep_if_unstable), else 1
+  double substep_s = 0.0;           ///< step_s / substeps [s]
+};
+
+/// dt from IntegratorParams: time_step_s = 0 gives safety_factor x limit; a requested step above
+/// the limit throws NumericalError (giving the limit) unless substep_if_unstable, in which case
+/// it is split into ceil(dt / (safety_factor x limit)) sub-steps. Bad params throw ConfigError.
+TimeStepChoice chooseTimeStep(const IntegratorParams& params, const StableStepEstimate& estimate);
+
+/// Sum of f(i), i in [0, n), in fixed chunks of kChunk summed in parallel, then the chunk sums in
+/// order: the result is bit-identical for any thread count. `partial` is scratch, resized only
+/// if too small (size it once with reserve(n) to keep step() allocation-free).
+class ChunkedSum {
+ public:
+  static constexpr int kChunk = 1024;
+  void reserve(int n) { partial_.resize(static_cast<size_t>(n / kChunk + 1)); }
+  template <typename F>
+  double operator()(int n, F f) {
+    const int chunks = (n + kChunk - 1) / kChunk;
+    if (static_cast<int>(partial_.size()) < chunks) partial_.resize(static_cast<size_t>(chunks));
+    double* partial = partial_.data();
+#pragma omp parallel for schedule(static) if (chunks > 1)
+    for (int c = 0; c < chunks; ++c) {
+      const int end = std::min(n, (c + 1) * kChunk);
+      double s = 0.0;
+      for (int i = c * kChunk; i < end; ++i) s += f(i);
+      partial[c] = s;
+    }
+    double total = 0.0;
+    for (int c = 0; c < chunks; ++c) total += partial[c];
+    return total;
+  }
+
+ private:
+  std::vector<double> partial_;
+};
+
+}  // namespace core
+}  // namespace inflatable_deployment

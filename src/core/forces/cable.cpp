@@ -1,0 +1,30 @@
+#include "inflatable_deployment/core/forces/cable.hpp"
+
+#include <cmath>
+
+namespace inflatable_deployment {
+namespace core {
+
+double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force) {
+  double energy = 0.0;
+  for (int b = 0; b < bars.numBars(); ++b) {
+    const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
+    const Vec3 d = x.col(nb) - x.col(na);
+    const double l = d.norm();
+    const double stretch = l - bars.bar_rest_length(b);
+    if ((tension_only && stretch <= 0.0) || !(l > 0.0)) continue;
+    const double k = bars.bar_axial_stiffness(b);
+    const Vec3 f = (k * stretch / l) * d;
+    force.col(na) += f;
+    force.col(nb) -= f;
+    energy += 0.5 * k * stretch * stretch;
+  }
+  return energy;
+}
+
+double CableTerm::compute(StepContext& ctx, Forces& force) {
+  return computeBarForces(ctx.model.cables, true, ctx.state.node_position, force);
+}
+
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,434 @@
+#include "inflatable_deployment/core/simulator.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/forces/cable.hpp"
+#include "inflatable_deployment/core/forces/damping.hpp"
+#include "inflatable_deployment/core/forces/gravity.hpp"
+#include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/forces/rigid_body.hpp"
+#include "inflatable_deployment/core/forces/tie.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+/// Order of METHOD.md 8 by term name (see simulator.hpp).
+int rankOf(const std::string& name) {
+  if (name.find("gas") != std::string::npos || name.find("pressure") != std::string::npos) return 0;
+  if (name.find("hinge") != std::string::npos) return 1;
+  if (name == "membrane") return 3;
+  if (name == "cable") return 4;
+  if (name == "tie") return 5;
+  if (name == "damping") return 6;
+  if (name == "gravity") return 7;
+  if (name.find("contact") != std::string::npos) return 8;
+  return 2;
+}
+
+bool isStrain(const std::string& name) { return name == "membrane" || name == "cable" || name == "tie"; }
+bool isContact(const std::string& name) { return name.find("contact") != std::string::npos; }
+
+}  // namespace
+
+Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(model)) {
+  if (!model_) throw Error("Simulator: null model");
+  const Model& m = *model_;
+  const IntegratorParams& params = m.scenario.integrator;
+  if (params.threads < 0) throw ConfigError("integrator.threads", toText(params.threads), "0 (all cores) or a positive count");
+  threads_ = params.threads > 0 ? params.threads : std::max(1, omp_get_num_procs());
+  stable_ = estimateStableTimeStep(m);
+  choice_ = chooseTimeStep(params, stable_);
+
+  const int n = m.numNodes();
+  force_total_.setZero(3, n);
+  x_next_.setZero(3, n);
+  const int nb = static_cast<int>(m.rigid_bodies.size());
+  body_com_next_.setZero(3, nb);
+  body_orientation_next_.setZero(4, nb);
+  body_momentum_next_.setZero(3, nb);
+  sum_.reserve(3 * n);
+  update_profile_.name = "update";
+
+  // Built-in terms
+  if (m.numTriangles() > 0) addSlot(std::make_unique<MembraneTerm>(m));
+  if (m.cables.numBars() > 0) addSlot(std::make_unique<CableTerm>());
+  if (m.ties.numBars() > 0) addSlot(std::make_unique<TieTerm>());
+  if (m.scenario.damping.stiffness_proportional_ratio > 0 && m.numTriangles() > 0) addSlot(std::make_unique<StiffnessDampingTerm>(m));
+  if (m.scenario.gravity.enabled) addSlot(std::make_unique<GravityTerm>(m));
+}
+
+void Simulator::addTerm(std::unique_ptr<ForceTerm> term) {
+  if (!term) throw Error("Simulator::addTerm: null term");
+  addSlot(std::move(term));
+}
+
+void Simulator::addSlot(std::unique_ptr<ForceTerm> term) {
+  Slot slot;
+  slot.rank = rankOf(term->name());
+  slot.book = isStrain(term->name()) ? 0 : (isContact(term->name()) ? 1 : 2);
+  slot.profile.name = term->name();
+  slot.force.setZero(3, model_->numNodes());
+  slot.term = std::move(term);
+  // stable insertion by rank
+  auto it = std::upper_bound(slots_.begin(), slots_.end(), slot.rank, [](int r, const Slot& s) { return r < s.rank; });
+  slots_.insert(it, std::move(slot));
+}
+
+ForceTerm* Simulator::findTerm(const std::string& name) {
+  for (Slot& slot : slots_) {
+    if (name == slot.term->name()) return slot.term.get();
+  }
+  return nullptr;
+}
+
+std::vector<TermProfile> Simulator::profile() const {
+  std::vector<TermProfile> out;
+  for (const Slot& slot : slots_) out.push_back(slot.profile);
+  out.push_back(update_profile_);
+  return out;
+}
+
+void Simulator::resetProfile() {
+  for (Slot& slot : slots_) slot.profile.seconds = 0, slot.profile.calls = 0;
+  update_profile_.seconds = 0;
+  update_profile_.calls = 0;
+}
+
+void Simulator::reset(State& state) const {
+  const Model& m = *model_;
+  const int n = m.numNodes();
+  state = State();
+  state.time_step_s = choice_.substep_s;
+  state.node_position = m.assembly.folded;
+  state.node_position_prev = m.assembly.folded;
+  state.node_velocity.setZero(3, n);
+  state.node_force.setZero(3, n);
+
+  // Gas: residual gas at the initial pressure and temperature in the design volume
+  const GasParams& gas = m.scenario.gas;
+  const size_t nc = m.assembly.compartments.size();
+  const double cv = gas.specific_gas_constant_j_kgk / std::max(gas.heat_capacity_ratio - 1.0, 1e-12);
+  state.compartment_volume.assign(nc, 0.0);
+  state.compartment_gas_mass.assign(nc, 0.0);
+  state.compartment_internal_energy.assign(nc, 0.0);
+  state.compartment_volume_rate.assign(nc, 0.0);
+  state.compartment_pressure.assign(nc, gas.initial_pressure_pa);
+  state.compartment_temperature.assign(nc, gas.initial_temperature_k);
+  state.compartment_mass_flow_in.assign(nc, 0.0);
+  state.compartment_mass_flow_out.assign(nc, 0.0);
+  for (size_t j = 0; j < nc; ++j) {
+    const double volume = m.assembly.compartments[j].design_volume_m3;
+    state.compartment_volume[j] = volume;
+    if (gas.initial_temperature_k > 0 && gas.specific_gas_constant_j_kgk > 0) {
+      state.compartment_gas_mass[j] = gas.initial_pressure_pa * volume / (gas.specific_gas_constant_j_kgk * gas.initial_temperature_k);
+    }
+    state.compartment_internal_energy[j] = state.compartment_gas_mass[j] * cv * gas.initial_temperature_k;
+  }
+
+  // Valves and passages
+  const size_t nv = m.scenario.valves.size();
+  state.valve_open_fraction.assign(nv, 0.0);
+  state.valve_mode.assign(nv, 0);
+  state.valve_mass_flow_setpoint.assign(nv, 0.0);
+  state.valve_target_pressure.assign(nv, 0.0);
+  state.valve_mass_flow.assign(nv, 0.0);
+  for (size_t v = 0; v < nv; ++v) {
+    const ValveParams& valve = m.scenario.valves[v];
+    state.valve_open_fraction[v] = valve.initial_open_fraction;
+    state.valve_mode[v] = static_cast<int>(valve.mode);
+    state.valve_mass_flow_setpoint[v] = valve.mass_flow_kg_s;
+    state.valve_target_pressure[v] = valve.target_pressure_pa;
+  }
+  const size_t np = m.scenario.passages.size();
+  state.passage_open_fraction.assign(np, 0.0);
+  state.passage_opened_at_s.assign(np, -1.0);
+  state.passage_mass_flow.assign(np, 0.0);
+  for (size_t p = 0; p < np; ++p) {
+    if (m.scenario.passages[p].initially_open) {
+      state.passage_open_fraction[p] = 1.0;
+      state.passage_opened_at_s[p] = 0.0;
+    }
+  }
+
+  // Hinges
+  const size_t nh = m.assembly.hinges.size();
+  state.hinge_included_angle_rad.assign(nh, 0.0);
+  state.hinge_deflection_rad.assign(nh, 0.0);
+  state.hinge_moment_nm.assign(nh, 0.0);
+  for (size_t h = 0; h < nh; ++h) {
+    state.hinge_included_angle_rad[h] = degToRad(m.assembly.hinges[h].initial_included_angle_deg);
+    state.hinge_deflection_rad[h] = kPi - state.hinge_included_angle_rad[h];
+  }
+
+  // Rigid bodies
+  const int nb = static_cast<int>(m.rigid_bodies.size());
+  state.rigid_body_position.setZero(3, nb);
+  state.rigid_body_position_prev.setZero(3, nb);
+  state.rigid_body_orientation.setZero(4, nb);
+  state.rigid_body_angular_momentum.setZero(3, nb);
+  for (int b = 0; b < nb; ++b) resetRigidBody(m.rigid_bodies[b], b, state);
+}
+
+bool Simulator::step(State& state) {
+  if (state.pause.paused) return false;
+  if (state.node_position.cols() != model_->numNodes() || state.rigid_body_position.cols() != static_cast<int>(model_->rigid_bodies.size())) {
+    throw Error("Simulator::step: state not sized for this model (call reset())");
+  }
+  omp_set_num_threads(threads_);
+  for (int s = 0; s < choice_.substeps; ++s) {
+    if (!advance(state, choice_.substep_s)) return false;
+  }
+  return true;
+}
+
+void Simulator::run(State& state, double until_s) {
+  while (state.time_s < until_s - 1e-9 * choice_.step_s) {
+    if (!step(state)) return;
+  }
+}
+
+void Simulator::pause(State& state, const std::string& reason) const {
+  state.pause.paused = true;
+  state.pause.reason = reason;
+}
+
+bool Simulator::advance(State& state, double dt) {
+  const Model& m = *model_;
+  const int n = m.numNodes();
+  const double t = state.time_s;
+  StepContext ctx{m, state, t, dt};
+
+  // Prepare (gas first), then every term into its own buffer
+  for (Slot& slot : slots_) {
+    const auto start = Clock::now();
+    slot.term->prepare(ctx);
+    slot.profile.seconds += secondsSince(start);
+  }
+  for (Slot& slot : slots_) {
+    const auto start = Clock::now();
+    slot.force.setZero();
+    slot.energy = slot.term->compute(ctx, slot.force);
+    slot.profile.seconds += secondsSince(start);
+    ++slot.profile.calls;
+  }
+  const auto update_start = Clock::now();
+
+  // Sum, in fixed term order
+  const int num_slots = static_cast<int>(slots_.size());
+  {
+    double* total = force_total_.data();
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < 3 * n; ++i) {
+      double f = 0.0;
+      for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
+      total[i] = f;
+    }
+  }
+
+  // Guard: NaN / Inf in a buffer
+  const double* total = force_total_.data();
+  const double bad_forces = sum_(3 * n, [total](int i) { return std::isfinite(total[i]) ? 0.0 : 1.0; });
+  bool energy_bad = false;
+  for (const Slot& slot : slots_) energy_bad = energy_bad || !std::isfinite(slot.energy);
+  if (bad_forces > 0 || energy_bad) {
+    std::ostringstream why;
+    why.precision(9);
+    for (const Slot& slot : slots_) {
+      for (int i = 0; i < n; ++i) {
+        if (!slot.force.col(i).allFinite()) {
+          why << "term '" << slot.term->name() << "' produced a non-finite force at node " << i << " at t = " << t << " s";
+          pause(state, why.str());
+          return false;
+        }
+      }
+      if (!std::isfinite(slot.energy)) {
+        why << "term '" << slot.term->name() << "' returned a non-finite energy at t = " << t << " s";
+        pause(state, why.str());
+        return false;
+      }
+    }
+  }
+
+  // Central-difference update, Eqs 21-23: (m/dt^2 + c/2dt) x+ = F + 2m/dt^2 x - (m/dt^2 - c/2dt) x-
+  const double* x = state.node_position.data();
+  const double* xp = state.node_position_prev.data();
+  double* xn = x_next_.data();
+  const double* mass = m.node_mass.data();
+  const double* damping = m.node_damping.data();
+  const char* fixed = m.node_fixed.data();
+  const int* body_of = m.node_rigid_body.data();
+  const double dt2 = dt * dt;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (fixed[i]) {
+      for (int j = 0; j < 3; ++j) xn[3 * i + j] = x[3 * i + j];
+      continue;
+    }
+    const double a = mass[i] / dt2, b = damping[i] / (2.0 * dt);
+    for (int j = 0; j < 3; ++j) {
+      const int k = 3 * i + j;
+      xn[k] = (total[k] + 2.0 * a * x[k] - (a - b) * xp[k]) / (a + b);
+    }
+  }
+
+  // Rigid bodies set their attached nodes
+  double body_kinetic = 0.0, body_damping_work = 0.0, body_damping_half = 0.0, body_potential = 0.0;
+  for (int b = 0; b < static_cast<int>(m.rigid_bodies.size()); ++b) {
+    Vec3 com, momentum;
+    Eigen::Vector4d orientation;
+    const RigidBodyStepResult r = stepRigidBody(m, m.rigid_bodies[b], b, state, force_total_, dt, com, orientation, momentum, x_next_);
+    body_com_next_.col(b) = com;
+    body_orientation_next_.col(b) = orientation;
+    body_momentum_next_.col(b) = momentum;
+    body_kinetic += r.kinetic;
+    body_damping_work += r.damping_work;
+    body_damping_half += r.damping_work_half;
+    body_potential += r.gravity_potential;
+  }
+
+  // Guard: positions
+  const double bad_positions = sum_(3 * n, [xn](int i) { return std::isfinite(xn[i]) ? 0.0 : 1.0; });
+  if (bad_positions > 0) {
+    std::ostringstream why;
+    why.precision(9);
+    for (int i = 0; i < n; ++i) {
+      if (!x_next_.col(i).allFinite()) {
+        why << "non-finite position of node " << i << " after the update at t = " << t << " s (mass " << m.node_mass(i) << " kg)";
+        break;
+      }
+    }
+    pause(state, why.str());
+    return false;
+  }
+
+  // Energies at t: leapfrog kinetic energy of the free nodes, mass damping work
+  const double kinetic_nodes = sum_(n, [&](int i) {
+    if (fixed[i] || body_of[i] >= 0) return 0.0;
+    double s = 0.0;
+    for (int j = 0; j < 3; ++j) s += (x[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - x[3 * i + j]);
+    return 0.5 * mass[i] * s / dt2;
+  });
+  double mass_damping_work = 0.0, mass_damping_half = 0.0;
+  if (m.scenario.damping.mass_proportional_ratio != 0.0) {
+    mass_damping_work = sum_(n, [&](int i) {
+      if (fixed[i] || body_of[i] >= 0) return 0.0;
+      double s = 0.0;
+      for (int j = 0; j < 3; ++j) s += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - xp[3 * i + j]);
+      return -damping[i] * s / (4.0 * dt);
+    });
+    mass_damping_half = sum_(n, [&](int i) {
+      if (fixed[i] || body_of[i] >= 0) return 0.0;
+      double s = 0.0;
+      for (int j = 0; j < 3; ++j) s += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - x[3 * i + j]);
+      return -damping[i] * s / (4.0 * dt);
+    });
+  }
+
+  // Books by kind
+  EnergyState e = state.energy;
+  double strain = 0.0, contact = 0.0, other = body_potential;
+  double external_half = 0.0, damping_half = mass_damping_half + body_damping_half;
+  e.damping_work_sum += mass_damping_work + body_damping_work;
+  for (const Slot& slot : slots_) {
+    const ForceKind kind = slot.term->kind();
+    if (kind == ForceKind::Conservative) {
+      if (slot.book == 0) {
+        strain += slot.energy;
+      } else if (slot.book == 1) {
+        contact += slot.energy;
+      } else {
+        other += slot.energy;
+      }
+      continue;
+    }
+    const double* f = slot.force.data();
+    const double centred = sum_(3 * n, [&](int k) { return 0.5 * f[k] * (xn[k] - xp[k]); });
+    const double half = sum_(3 * n, [&](int k) { return 0.5 * f[k] * (xn[k] - x[k]); });
+    if (kind == ForceKind::External) {
+      e.external_work_sum += centred;
+      external_half += half;
+    } else {
+      e.damping_work_sum += centred;
+      damping_half += half;
+    }
+  }
+  e.kinetic = kinetic_nodes + body_kinetic;
+  e.strain = strain;
+  e.contact = contact;
+  e.potential_other = other;
+  e.external_work = e.external_work_sum - external_half;
+  e.dissipated = -(e.damping_work_sum - damping_half);
+  e.time_s = t;
+  if (state.steps == 0) e.initial = e.kinetic + e.strain + e.contact + e.potential_other;
+  const double lhs = e.kinetic + e.strain + e.contact + e.potential_other + e.dissipated;
+  const double rhs = e.initial + e.external_work;
+  const double scale = std::max({std::abs(e.initial) + std::abs(e.external_work),
+                                 std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) + std::abs(e.potential_other) +
+                                     std::abs(e.dissipated),
+                                 1e-30});
+  e.balance_relative_error = std::abs(lhs - rhs) / scale;
+
+  // Guard: blow-up
+  const double blowup = m.scenario.integrator.energy_blowup_factor;
+  if (blowup > 0 && e.kinetic > blowup * (std::abs(e.initial) + std::abs(e.external_work) + 1.0)) {
+    int worst = 0;
+    double worst_speed = -1.0;
+    for (int i = 0; i < n; ++i) {
+      const double speed = (x_next_.col(i) - state.node_position.col(i)).norm();
+      if (speed > worst_speed) worst_speed = speed, worst = i;
+    }
+    const char* worst_term = "none";
+    double worst_force = -1.0;
+    for (const Slot& slot : slots_) {
+      if (slot.force.col(worst).norm() > worst_force) worst_force = slot.force.col(worst).norm(), worst_term = slot.term->name();
+    }
+    std::ostringstream why;
+    why.precision(9);
+    why << "kinetic energy " << e.kinetic << " J exceeds " << blowup << " x (initial + work + 1 J) at t = " << t
+        << " s; fastest node " << worst << ", largest force there from term '" << worst_term << "' (" << worst_force << " N)";
+    pause(state, why.str());
+    return false;
+  }
+
+  // Commit x(t+dt)
+  state.energy = e;
+  state.node_position_prev.swap(state.node_position);  // prev <- x(t)
+  state.node_position.swap(x_next_);                   // x <- x(t+dt); x_next_ now holds x(t-dt), overwritten next step
+  state.node_velocity = (state.node_position - state.node_position_prev) / dt;
+  state.node_force = force_total_;
+  for (int b = 0; b < static_cast<int>(m.rigid_bodies.size()); ++b) {
+    state.rigid_body_position_prev.col(b) = state.rigid_body_position.col(b);
+    state.rigid_body_position.col(b) = body_com_next_.col(b);
+    state.rigid_body_orientation.col(b) = body_orientation_next_.col(b);
+    state.rigid_body_angular_momentum.col(b) = body_momentum_next_.col(b);
+  }
+  state.time_s = t + dt;
+  state.time_step_s = dt;
+  ++state.steps;
+  update_profile_.seconds += secondsSince(update_start);
+  ++update_profile_.calls;
+
+  // Finish (volumes for the next gas step)
+  StepContext after{m, state, t, dt};
+  for (Slot& slot : slots_) {
+    const auto start = Clock::now();
+    slot.term->finish(after);
+    slot.profile.seconds += secondsSince(start);
+  }
+  return true;
+}
+
+}  // namespace core
+}  // namespace inflatable_deployment
