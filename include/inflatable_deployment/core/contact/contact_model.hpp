@@ -1,0 +1,112 @@
+#pragma once
+/// @file contact_model.hpp
+/// Resolved self-contact parameters (METHOD.md section 6) and the start-up check of the folded
+/// configuration.
+///
+/// Default rules, applied when ContactParams leaves a value at 0:
+/// - Contact thickness h* [m]:
+///     h* = min( kSpacingFraction x s_min , kEdgeFraction x L_min ),
+///   kSpacingFraction = 0.5, kEdgeFraction = 0.5, where L_min is the smallest edge of the folded
+///   mesh and s_min the smallest layer spacing of the folded configuration: the smallest |h|
+///   (Eq 14) over node-triangle pairs (node not a vertex of the triangle, projection inside the
+///   triangle) with |h| < L_min. If no such pair exists, s_min = infinity and h* = 0.5 L_min.
+///   A derived h* below 1e-6 L_min (layers that touch) is refused with an InterpenetrationError
+///   naming the closest pair.
+/// - Penalty stiffness k_contact [N/m]: k = E t of the stiffest membrane material (largest
+///   E x t over Assembly::materials). It is of the order of a membrane edge spring, so it does not
+///   lower the explicit stable time step much below the membrane's.
+/// - Contact damping: c = 2 damping_ratio sqrt(k m_A) [N s/m], m_A the mass of the node.
+/// - Memory band 2 h*: node-triangle pairs closer than this are remembered (with their side) to
+///   count crossings, and the broad phase inflates every triangle box by it.
+/// - Hash cell: max(mean edge length of the folded mesh, 2 x memory band) [m].
+
+#include <string>
+#include <vector>
+
+#include "inflatable_deployment/core/assembly.hpp"
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/scenario.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+/// The folded (or any checked) configuration has a node closer to a triangle than allowed.
+class InterpenetrationError : public Error {
+ public:
+  InterpenetrationError(const std::string& what, int node, int triangle, int node_member, int triangle_member,
+                        double distance_m)
+      : Error(what), node_(node), triangle_(triangle), node_member_(node_member),
+        triangle_member_(triangle_member), distance_m_(distance_m) {}
+  int node() const { return node_; }
+  int triangle() const { return triangle_; }
+  int nodeMember() const { return node_member_; }
+  int triangleMember() const { return triangle_member_; }
+  double distance() const { return distance_m_; }
+
+ private:
+  int node_;
+  int triangle_;
+  int node_member_;
+  int triangle_member_;
+  double distance_m_;
+};
+
+/// One node-triangle pair with the narrow-phase result.
+struct NodeTrianglePair {
+  int node = -1;
+  int triangle = -1;
+  double signed_distance_m = 0.0;  ///< h (Eq 14) [m]
+};
+
+/// Resolved contact parameters (every value in use, derived ones filled in).
+struct ContactModel {
+  static constexpr double kSpacingFraction = 0.5;  ///< h* <= this x smallest folded layer spacing
+  static constexpr double kEdgeFraction = 0.5;     ///< h* <= this x smallest folded edge
+  static constexpr double kMemoryBandFactor = 2.0; ///< pairs within this x h* keep side memory
+  /// Barycentric tolerance of the side memory's footprint, so that a node slipping across a
+  /// shared edge while crossing is still caught [-].
+  static constexpr double kMemoryFootprintTolerance = 0.1;
+
+  bool enabled = true;
+  double thickness_m = 0.0;          ///< h* [m]
+  double stiffness_n_m = 0.0;        ///< k_contact [N/m]
+  double damping_ratio = 0.0;        ///< fraction of critical [-]
+  bool edge_edge = false;            ///< edge-edge proximity on
+  double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]
+  double cell_size_m = 0.0;          ///< spatial hash cell [m]
+  bool thickness_derived = false;    ///< h* came from the default rule
+  bool stiffness_derived = false;    ///< k came from the default rule
+  // What the rules saw in the folded configuration.
+  double smallest_edge_m = 0.0;      ///< L_min [m]
+  double mean_edge_m = 0.0;          ///< [m]
+  double folded_layer_spacing_m = 0.0;  ///< s_min [m] (infinity if no layer within L_min)
+  NodeTrianglePair closest_folded_pair; ///< the pair that set s_min (node -1 if none)
+
+  /// Applies the default rules to `params` on the folded configuration of `assembly`.
+  /// Throws ConfigError for a negative parameter or a mesh without triangles or materials (when
+  /// k must be derived), InterpenetrationError if the layers touch (derived h* degenerate).
+  static ContactModel resolve(const ContactParams& params, const Assembly& assembly);
+
+  /// One line for logs: "contact: h* = ... m (derived: ...), k = ... N/m ...".
+  std::string describe() const;
+};
+
+/// Member of a node (by Assembly::members ranges), -1 if none.
+int memberOfNode(const Assembly& assembly, int node);
+
+/// All node-triangle pairs of configuration `positions` with the projection inside the triangle,
+/// |h| < band and the node not a vertex of the triangle, ordered by node then triangle. Uses the
+/// spatial hash (allocates: for start-up and tests, not for the step).
+std::vector<NodeTrianglePair> findNodeTrianglePairs(const Positions& positions, const Triangles& triangles,
+                                                    double band_m, double cell_size_m);
+
+/// Start-up check: throws InterpenetrationError naming the first pair (lowest node, then lowest
+/// triangle) of `positions` (default: Assembly::folded) closer than h*, with both members and
+/// the distance. Does nothing if contact is disabled.
+void checkConfigurationFreeOfContact(const ContactModel& model, const Assembly& assembly);
+void checkConfigurationFreeOfContact(const ContactModel& model, const Assembly& assembly, const Positions& positions);
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment

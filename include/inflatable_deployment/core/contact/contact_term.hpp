@@ -1,0 +1,153 @@
+#pragma once
+/// @file contact_term.hpp
+/// Self-contact penalty force (METHOD.md section 6, Eqs 12-17) as a ForceTerm.
+///
+/// Per step: (1) broad phase, a SpatialHash of every triangle's bounding box inflated by the
+/// memory band 2 h* (cell about one edge length, at least 2 x band); (2) narrow phase, per node A
+/// (in parallel over nodes) against every triangle IJK in A's cell that does not contain A:
+/// signed distance h = n . (x_A - x_I) and barycentric weights (w_I, w_J, w_K) of A's projection;
+/// (3) for a projection inside the triangle and |h| < h*, the penalty
+///     f_A = k (h* - |h|) sign(h) n,   f_I = -w_I f_A,  f_J = -w_J f_A,  f_K = -w_K f_A
+/// (sum exactly zero: linear momentum conserved), with potential 1/2 k (h* - |h|)^2 per active
+/// pair, which compute() returns. These forces are exactly minus the gradient of that potential
+/// (the tilt of n does not change h to first order while the projection is inside).
+/// Optional edge-edge proximity (ContactParams::edge_edge): for two edges sharing no node whose
+/// closest points are interior to both and closer than h*, the same penalty along the
+/// separation, split by the segment parameters (1 - s, s) and (1 - t, t).
+///
+/// Side memory: every pair within the band with the projection inside the triangle (10 %
+/// tolerance) is remembered with its side; a node that is, this step, inside the footprint of a
+/// remembered triangle on the other side counts as a crossing (ContactDiagnostics::crossings,
+/// should stay 0).
+///
+/// Determinism: each thread handles one contiguous range of nodes (static schedule) and writes
+/// its own record list; forces and energy are then accumulated serially in node order, so the
+/// result is identical for any thread count. Buffers grow only in the first steps.
+///
+/// Contact damping (damping_ratio > 0) is a separate ContactDampingTerm (ForceKind::Dissipative)
+/// so that its work is booked as dissipation; makeContactTerms() returns both, in order.
+
+#include <memory>
+#include <vector>
+
+#include "inflatable_deployment/core/contact/contact_model.hpp"
+#include "inflatable_deployment/core/contact/spatial_hash.hpp"
+#include "inflatable_deployment/core/force_term.hpp"
+#include "inflatable_deployment/core/model.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+/// One active contact of the last compute(). Node m of `nodes` receives coefficient[m] x force.
+/// Node-triangle: nodes {A, I, J, K}, coefficients {1, -w_I, -w_J, -w_K}.
+/// Edge-edge: nodes {P0, P1, Q0, Q1}, coefficients {1 - s, s, -(1 - t), -t}.
+struct ContactRecord {
+  int nodes[4] = {-1, -1, -1, -1};
+  double coefficient[4] = {0.0, 0.0, 0.0, 0.0};
+  int triangle = -1;           ///< triangle index (node-triangle), -1 for edge-edge
+  int edge_pair[2] = {-1, -1}; ///< edge indices into ContactTerm::edges() (edge-edge)
+  Vec3 normal = Vec3::Zero();  ///< unit direction of the force on nodes[0] [-]
+  double distance_m = 0.0;     ///< |h| (or edge distance) [m]
+  double penetration_m = 0.0;  ///< h* - |h| > 0 [m]
+  Vec3 force = Vec3::Zero();   ///< k (h* - |h|) normal [N]
+  double mass_kg = 0.0;        ///< mass used for the critical damping [kg]
+};
+
+class ContactTerm : public ForceTerm {
+ public:
+  /// Resolves the parameters from model.scenario.contact and model.assembly (default rules in
+  /// contact_model.hpp), runs the start-up check on Assembly::folded (throws
+  /// InterpenetrationError naming the first pair closer than h*) and sizes every buffer.
+  explicit ContactTerm(const Model& model);
+  /// Same with already resolved parameters (the start-up check runs too).
+  ContactTerm(const Model& model, const ContactModel& parameters);
+
+  const char* name() const override { return "contact"; }
+  ForceKind kind() const override { return ForceKind::Conservative; }
+  /// Adds the penalty forces [N] of ctx.state.node_position into `force`, writes
+  /// ctx.state.contact, returns the contact potential [J].
+  double compute(StepContext& ctx, Forces& force) override;
+
+  /// The same on bare arrays: positions 3 x num_nodes [m], force 3 x num_nodes [N] (added to).
+  /// Updates the side memory and `diagnostics` (total_crossings accumulates). Returns [J].
+  double evaluate(const Positions& positions, Forces& force, ContactDiagnostics& diagnostics);
+
+  const ContactModel& parameters() const { return parameters_; }
+  /// Active contacts of the last evaluation, node-triangle ones in node order, then edge-edge.
+  const std::vector<ContactRecord>& activeContacts() const { return active_; }
+  /// The remembered node-triangle pairs of the last evaluation, as (node, triangle), ordered by
+  /// node then triangle index: node not a vertex, |h| < memory band (2 h*), projection inside
+  /// the triangle within ContactModel::kMemoryFootprintTolerance. The broad phase's result.
+  void candidatePairs(std::vector<std::pair<int, int>>& pairs) const;
+  /// Unique edges (2 x num_edges), used by edge-edge proximity.
+  const Eigen::Matrix2Xi& edges() const { return edges_; }
+  /// Number of times a buffer had to grow (constant once warmed up: no allocation per step).
+  long long bufferGrowths() const;
+
+ private:
+  struct Memory {
+    int node = -1;
+    int triangle = -1;
+    signed char side = 0;
+  };
+  struct ThreadScratch {
+    std::vector<ContactRecord> records;
+    std::vector<Memory> memory;
+    double min_gap = 0.0;
+    int candidates = 0;
+    int crossing_nodes = 0;
+    int first_crossing_node = -1;
+    std::size_t records_capacity = 0;
+    std::size_t memory_capacity = 0;
+  };
+
+  void updateBoxes(const Positions& positions);
+  void nodeTrianglePass(const Positions& positions);
+  void edgeEdgePass(const Positions& positions);
+  void rebuildMemory();
+  int previousSide(int node, int triangle) const;
+
+  ContactModel parameters_;
+  Triangles triangles_;            ///< 3 x num_triangles (copied from the assembly)
+  Eigen::VectorXd node_mass_;      ///< [kg] (num_nodes)
+  int num_nodes_ = 0;
+  Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
+  Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
+  Eigen::Matrix3Xd box_upper_;
+  SpatialHash triangle_hash_;
+  Eigen::Matrix3Xd edge_box_lower_;  ///< [m] 3 x num_edges, inflated by h* (edge-edge only)
+  Eigen::Matrix3Xd edge_box_upper_;
+  SpatialHash edge_hash_;
+  std::vector<ThreadScratch> scratch_;     ///< one per OpenMP thread
+  std::vector<ThreadScratch> edge_scratch_;
+  std::vector<int> memory_begin_;          ///< (num_nodes + 1) CSR of the remembered pairs
+  std::vector<int> memory_triangle_;
+  std::vector<signed char> memory_side_;
+  std::vector<ContactRecord> active_;
+  long long growths_ = 0;
+};
+
+/// Contact damping: for each active contact of `contact` (the same step; register it after the
+/// ContactTerm), the force -c (n . v_rel) n split by the same coefficients, v_rel =
+/// sum coefficient[m] v[m], c = 2 damping_ratio sqrt(k m) (m: the node's mass). Dissipative.
+class ContactDampingTerm : public ForceTerm {
+ public:
+  explicit ContactDampingTerm(const ContactTerm& contact) : contact_(contact) {}
+  const char* name() const override { return "contact_damping"; }
+  ForceKind kind() const override { return ForceKind::Dissipative; }
+  double compute(StepContext& ctx, Forces& force) override;
+  /// The same on bare arrays: velocities 3 x num_nodes [m/s]; force added to [N].
+  void evaluate(const Velocities& velocities, Forces& force) const;
+
+ private:
+  const ContactTerm& contact_;
+};
+
+/// The contact terms of a model in the order to register them: ContactTerm, then
+/// ContactDampingTerm if damping_ratio > 0. Empty if contact is disabled.
+std::vector<std::unique_ptr<ForceTerm>> makeContactTerms(const Model& model);
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,325 @@
+#include "inflatable_deployment/core/contact/contact_term.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "inflatable_deployment/core/contact/proximity.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kMemoryFootprintTolerance = ContactModel::kMemoryFootprintTolerance;
+
+/// Grows `v` to at least `size` elements with headroom; counts the growth.
+template <typename Vector>
+void ensureSize(Vector& v, std::size_t size, long long& growths) {
+  if (v.size() < size) {
+    v.resize(size + size / 4 + 16);
+    ++growths;
+  }
+}
+
+}  // namespace
+
+ContactTerm::ContactTerm(const Model& model) : ContactTerm(model, ContactModel::resolve(model.scenario.contact, model.assembly)) {}
+
+ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
+    : parameters_(parameters),
+      triangles_(model.assembly.triangles),
+      num_nodes_(model.numNodes()),
+      triangle_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, model.assembly.numTriangles()),
+      edge_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, 0) {
+  // Start-up check: the folded configuration must be free of contact within h*.
+  if (parameters_.enabled) checkConfigurationFreeOfContact(parameters_, model.assembly);
+
+  node_mass_ = model.node_mass.size() == num_nodes_ ? model.node_mass : Eigen::VectorXd::Zero(num_nodes_);
+  const int num_triangles = static_cast<int>(triangles_.cols());
+  box_lower_.resize(3, num_triangles);
+  box_upper_.resize(3, num_triangles);
+  if (parameters_.edge_edge) {
+    edges_ = uniqueEdges(triangles_);
+    edge_box_lower_.resize(3, edges_.cols());
+    edge_box_upper_.resize(3, edges_.cols());
+    edge_hash_ = SpatialHash(parameters_.cell_size_m > 0.0 ? parameters_.cell_size_m : 1.0, static_cast<int>(edges_.cols()));
+  }
+  scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  edge_scratch_.resize(scratch_.size());
+  memory_begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
+}
+
+long long ContactTerm::bufferGrowths() const {
+  return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths();
+}
+
+double ContactTerm::compute(StepContext& ctx, Forces& force) {
+  return evaluate(ctx.state.node_position, force, ctx.state.contact);
+}
+
+int ContactTerm::previousSide(int node, int triangle) const {
+  for (int m = memory_begin_[static_cast<std::size_t>(node)]; m < memory_begin_[static_cast<std::size_t>(node) + 1]; ++m) {
+    if (memory_triangle_[static_cast<std::size_t>(m)] == triangle) return memory_side_[static_cast<std::size_t>(m)];
+  }
+  return 0;
+}
+
+void ContactTerm::updateBoxes(const Positions& x) {
+  const int num_triangles = static_cast<int>(triangles_.cols());
+  const Vec3 band = Vec3::Constant(parameters_.memory_band_m);
+#pragma omp parallel for schedule(static)
+  for (int t = 0; t < num_triangles; ++t) {
+    const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
+    box_lower_.col(t) = a.cwiseMin(b).cwiseMin(c) - band;
+    box_upper_.col(t) = a.cwiseMax(b).cwiseMax(c) + band;
+  }
+  triangle_hash_.build(box_lower_, box_upper_, num_triangles);
+}
+
+void ContactTerm::nodeTrianglePass(const Positions& x) {
+  const double thickness = parameters_.thickness_m;
+  const double band = parameters_.memory_band_m;
+  const double stiffness = parameters_.stiffness_n_m;
+  for (ThreadScratch& s : scratch_) {
+    s.records.clear();
+    s.memory.clear();
+    s.min_gap = kInfinity;
+    s.candidates = 0;
+    s.crossing_nodes = 0;
+    s.first_crossing_node = -1;
+  }
+  // One contiguous node range per thread (static schedule), so the thread lists concatenated
+  // in thread order are in node order.
+#pragma omp parallel
+  {
+    ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (int a = 0; a < num_nodes_; ++a) {
+      const Vec3 x_a = x.col(a);
+      bool crossed = false;
+      triangle_hash_.forEachBoxAt(x_a, [&](int t) {
+        const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+        if (i == a || j == a || k == a) return;
+        NodeTriangleProximity p;
+        if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
+        const double distance = std::abs(p.signed_distance);
+        if (distance >= band || !p.insideFootprint(kMemoryFootprintTolerance)) return;
+        // Side of the plane; exactly on it, the remembered side.
+        const int previous = previousSide(a, t);
+        const int side = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (previous != 0 ? previous : 1));
+        s.memory.push_back({a, t, static_cast<signed char>(side)});
+        if (!p.insideFootprint()) return;
+        ++s.candidates;
+        s.min_gap = std::min(s.min_gap, distance);
+        if (previous != 0 && previous != side) crossed = true;
+        if (distance >= thickness) return;
+        // Penalty (Eqs 16-17): push A to the side it is on; reaction by barycentric weights.
+        ContactRecord r;
+        r.nodes[0] = a;
+        r.nodes[1] = i;
+        r.nodes[2] = j;
+        r.nodes[3] = k;
+        r.coefficient[0] = 1.0;
+        r.coefficient[1] = -p.weight_i;
+        r.coefficient[2] = -p.weight_j;
+        r.coefficient[3] = -p.weight_k;
+        r.triangle = t;
+        r.normal = static_cast<double>(side) * p.normal;
+        r.distance_m = distance;
+        r.penetration_m = thickness - distance;
+        r.force = stiffness * r.penetration_m * r.normal;
+        r.mass_kg = node_mass_[a];
+        s.records.push_back(r);
+      });
+      if (crossed) {
+        if (s.crossing_nodes == 0) s.first_crossing_node = a;
+        ++s.crossing_nodes;
+      }
+    }
+  }
+}
+
+void ContactTerm::edgeEdgePass(const Positions& x) {
+  const int num_edges = static_cast<int>(edges_.cols());
+  const double thickness = parameters_.thickness_m;
+  const double stiffness = parameters_.stiffness_n_m;
+  const Vec3 inflate = Vec3::Constant(thickness);
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < num_edges; ++e) {
+    const Vec3 a = x.col(edges_(0, e)), b = x.col(edges_(1, e));
+    edge_box_lower_.col(e) = a.cwiseMin(b) - inflate;
+    edge_box_upper_.col(e) = a.cwiseMax(b) + inflate;
+  }
+  edge_hash_.build(edge_box_lower_, edge_box_upper_, num_edges);
+  for (ThreadScratch& s : edge_scratch_) s.records.clear();
+#pragma omp parallel
+  {
+    ThreadScratch& s = edge_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (int e = 0; e < num_edges; ++e) {
+      const int p0 = edges_(0, e), p1 = edges_(1, e);
+      const Vec3 x_p0 = x.col(p0), x_p1 = x.col(p1);
+      const Vec3 lower = x_p0.cwiseMin(x_p1), upper = x_p0.cwiseMax(x_p1);
+      Eigen::Vector3i lo, hi, cell, owner;
+      if (!edge_hash_.cellRange(lower, upper, lo, hi)) continue;
+      for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
+        for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
+          for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
+            edge_hash_.forEachBoxInCell(cell, [&](int f) {
+              if (f <= e) return;
+              const int q0 = edges_(0, f), q1 = edges_(1, f);
+              if (q0 == p0 || q0 == p1 || q1 == p0 || q1 == p1) return;
+              // Each pair once: in the cell holding the lower corner of (box e) n (inflated box f).
+              const Vec3 corner = lower.cwiseMax(edge_box_lower_.col(f));
+              if (!(corner.array() <= upper.cwiseMin(edge_box_upper_.col(f)).array()).all()) return;
+              if (!edge_hash_.cellIndex(corner, owner) || owner != cell) return;
+              EdgeEdgeProximity p;
+              if (!edgeEdgeProximity(x_p0, x_p1, x.col(q0), x.col(q1), p)) return;
+              // Endpoint cases belong to the node-triangle test.
+              if (!(p.s > 0.0 && p.s < 1.0 && p.t > 0.0 && p.t < 1.0)) return;
+              if (!(p.distance < thickness) || !(p.distance > 0.0)) return;
+              ContactRecord r;
+              r.nodes[0] = p0;
+              r.nodes[1] = p1;
+              r.nodes[2] = q0;
+              r.nodes[3] = q1;
+              r.coefficient[0] = 1.0 - p.s;
+              r.coefficient[1] = p.s;
+              r.coefficient[2] = -(1.0 - p.t);
+              r.coefficient[3] = -p.t;
+              r.edge_pair[0] = e;
+              r.edge_pair[1] = f;
+              r.normal = p.separation / p.distance;
+              r.distance_m = p.distance;
+              r.penetration_m = thickness - p.distance;
+              r.force = stiffness * r.penetration_m * r.normal;
+              r.mass_kg = (1.0 - p.s) * node_mass_[p0] + p.s * node_mass_[p1];
+              s.records.push_back(r);
+            });
+    }
+  }
+}
+
+void ContactTerm::rebuildMemory() {
+  std::size_t total = 0;
+  for (const ThreadScratch& s : scratch_) total += s.memory.size();
+  ensureSize(memory_triangle_, total, growths_);
+  ensureSize(memory_side_, total, growths_);
+  std::fill(memory_begin_.begin(), memory_begin_.end(), 0);
+  std::size_t slot = 0;
+  for (const ThreadScratch& s : scratch_) {
+    for (const Memory& m : s.memory) {
+      ++memory_begin_[static_cast<std::size_t>(m.node) + 1];
+      memory_triangle_[slot] = m.triangle;
+      memory_side_[slot] = m.side;
+      ++slot;
+    }
+  }
+  for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) memory_begin_[n + 1] += memory_begin_[n];
+}
+
+double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnostics& diagnostics) {
+  const long long total_crossings = diagnostics.total_crossings;
+  diagnostics = ContactDiagnostics();
+  diagnostics.total_crossings = total_crossings;
+  diagnostics.thickness_m = parameters_.thickness_m;
+  diagnostics.min_gap_m = kInfinity;
+  active_.clear();
+  if (!parameters_.enabled || num_nodes_ == 0) return 0.0;
+
+  // A thread count above the one at construction: more scratch lists (a one-off growth).
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (scratch_.size() < threads) {
+    scratch_.resize(threads);
+    edge_scratch_.resize(threads);
+    ++growths_;
+  }
+  // Track growth of the per-thread lists to prove the step stops allocating.
+  for (ThreadScratch& s : scratch_) {
+    s.records_capacity = s.records.capacity();
+    s.memory_capacity = s.memory.capacity();
+  }
+
+  updateBoxes(x);
+  nodeTrianglePass(x);
+  rebuildMemory();
+  if (parameters_.edge_edge) edgeEdgePass(x);
+
+  // Accumulate in fixed order (node-triangle in node order, then edge-edge in edge order).
+  const double half_stiffness = 0.5 * parameters_.stiffness_n_m;
+  double energy = 0.0;
+  const std::size_t active_capacity = active_.capacity();
+  auto apply = [&](const ContactRecord& r) {
+    for (int m = 0; m < 4; ++m) force.col(r.nodes[m]) += r.coefficient[m] * r.force;
+    energy += half_stiffness * r.penetration_m * r.penetration_m;
+    diagnostics.max_penetration_m = std::max(diagnostics.max_penetration_m, r.penetration_m);
+    active_.push_back(r);
+  };
+  for (const ThreadScratch& s : scratch_) {
+    for (const ContactRecord& r : s.records) apply(r);
+    diagnostics.candidate_pairs += s.candidates;
+    diagnostics.min_gap_m = std::min(diagnostics.min_gap_m, s.min_gap);
+    diagnostics.crossings += s.crossing_nodes;
+    if (diagnostics.first_crossing_node < 0) diagnostics.first_crossing_node = s.first_crossing_node;
+  }
+  const std::size_t node_triangle_contacts = active_.size();
+  for (const ThreadScratch& s : edge_scratch_) {
+    for (const ContactRecord& r : s.records) apply(r);
+  }
+  for (const ThreadScratch& s : scratch_) {
+    if (s.records.capacity() != s.records_capacity || s.memory.capacity() != s.memory_capacity) ++growths_;
+  }
+  if (active_.capacity() != active_capacity) ++growths_;
+
+  diagnostics.active_contacts = static_cast<int>(active_.size());
+  diagnostics.edge_edge_contacts = static_cast<int>(active_.size() - node_triangle_contacts);
+  diagnostics.total_crossings += diagnostics.crossings;
+  diagnostics.energy_j = energy;
+  return energy;
+}
+
+void ContactTerm::candidatePairs(std::vector<std::pair<int, int>>& pairs) const {
+  pairs.clear();
+  for (int node = 0; node < num_nodes_; ++node) {
+    for (int m = memory_begin_[static_cast<std::size_t>(node)]; m < memory_begin_[static_cast<std::size_t>(node) + 1]; ++m) {
+      pairs.emplace_back(node, memory_triangle_[static_cast<std::size_t>(m)]);
+    }
+  }
+}
+
+double ContactDampingTerm::compute(StepContext& ctx, Forces& force) {
+  if (ctx.state.node_velocity.cols() == force.cols()) evaluate(ctx.state.node_velocity, force);
+  return 0.0;
+}
+
+void ContactDampingTerm::evaluate(const Velocities& v, Forces& force) const {
+  const double ratio = contact_.parameters().damping_ratio;
+  if (!(ratio > 0.0)) return;
+  const double stiffness = contact_.parameters().stiffness_n_m;
+  for (const ContactRecord& r : contact_.activeContacts()) {
+    Vec3 relative = Vec3::Zero();
+    for (int m = 0; m < 4; ++m) relative += r.coefficient[m] * v.col(r.nodes[m]);
+    const double damping = 2.0 * ratio * std::sqrt(stiffness * r.mass_kg);  // [N s/m]
+    const Vec3 f = -damping * r.normal.dot(relative) * r.normal;
+    for (int m = 0; m < 4; ++m) force.col(r.nodes[m]) += r.coefficient[m] * f;
+  }
+}
+
+std::vector<std::unique_ptr<ForceTerm>> makeContactTerms(const Model& model) {
+  std::vector<std::unique_ptr<ForceTerm>> terms;
+  if (!model.scenario.contact.enabled) return terms;
+  auto contact = std::make_unique<ContactTerm>(model);
+  const ContactTerm& ref = *contact;
+  terms.push_back(std::move(contact));
+  if (ref.parameters().damping_ratio > 0.0) terms.push_back(std::make_unique<ContactDampingTerm>(ref));
+  return terms;
+}
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,469 @@
+/// Self-contact (METHOD.md section 6): narrow phase, penalty forces against finite differences,
+/// momentum, approach from both sides, broad phase against brute force, default parameters,
+/// the start-up check, determinism and the allocation-free step.
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "inflatable_deployment/core/contact/contact_model.hpp"
+#include "inflatable_deployment/core/contact/contact_term.hpp"
+#include "inflatable_deployment/core/contact/proximity.hpp"
+#include "test_contact_helpers.hpp"
+
+using namespace inflatable_deployment::core;
+using namespace inflatable_deployment::core::contact;
+using contact_test::addMember;
+using contact_test::emptyAssembly;
+using contact_test::gridMesh;
+using contact_test::makeModel;
+
+namespace {
+
+/// One triangle (member "sheet") and one free node (member "probe", no triangles).
+Assembly nodeAndTriangle(const Vec3& node) {
+  Assembly a = emptyAssembly();
+  Positions tri(3, 3);
+  tri << 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;
+  Triangles t(3, 1);
+  t << 0, 1, 2;
+  addMember(a, "sheet", tri, t);
+  Positions probe(3, 1);
+  probe.col(0) = node;
+  addMember(a, "probe", probe, Triangles(3, 0));
+  return a;
+}
+
+ContactModel givenParameters(const Assembly& a, double thickness, double stiffness, bool edge_edge = false) {
+  ContactParams p;
+  p.thickness_m = thickness;
+  p.stiffness_n_m = stiffness;
+  p.edge_edge = edge_edge;
+  return ContactModel::resolve(p, a);
+}
+
+/// Two parallel grid sheets, the upper shifted in-plane by (dx, dy) and lifted by gap.
+Assembly twoSheets(int n, double spacing, double gap, double dx = 0.0, double dy = 0.0) {
+  Assembly a = emptyAssembly();
+  Positions x;
+  Triangles t;
+  gridMesh(n, n, [&](int i, int j) { return Vec3(i * spacing, j * spacing, 0.0); }, x, t);
+  addMember(a, "lower", x, t);
+  gridMesh(n, n, [&](int i, int j) { return Vec3(i * spacing + dx, j * spacing + dy, gap); }, x, t);
+  addMember(a, "upper", x, t);
+  return a;
+}
+
+double energyAt(ContactTerm& term, const Positions& x) {
+  Forces f = Forces::Zero(3, x.cols());
+  ContactDiagnostics d;
+  return term.evaluate(x, f, d);
+}
+
+}  // namespace
+
+TEST(ContactProximity, SignedDistanceAndBarycentricWeights) {
+  NodeTriangleProximity p;
+  ASSERT_TRUE(nodeTriangleProximity(Vec3(0.2, 0.3, -0.4), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), p));
+  EXPECT_NEAR(p.signed_distance, -0.4, 1e-15);
+  EXPECT_NEAR(p.normal.z(), 1.0, 1e-15);
+  EXPECT_NEAR(p.weight_i, 0.5, 1e-15);
+  EXPECT_NEAR(p.weight_j, 0.2, 1e-15);
+  EXPECT_NEAR(p.weight_k, 0.3, 1e-15);
+  EXPECT_TRUE(p.insideFootprint());
+  ASSERT_TRUE(nodeTriangleProximity(Vec3(0.8, 0.8, 0.1), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), p));
+  EXPECT_FALSE(p.insideFootprint());
+  EXPECT_FALSE(nodeTriangleProximity(Vec3(0, 0, 1), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), p));
+
+  EdgeEdgeProximity e;
+  ASSERT_TRUE(edgeEdgeProximity(Vec3(0, 0, 0.1), Vec3(1, 0, 0.1), Vec3(0.25, -1, 0), Vec3(0.25, 1, 0), e));
+  EXPECT_NEAR(e.s, 0.25, 1e-15);
+  EXPECT_NEAR(e.t, 0.5, 1e-15);
+  EXPECT_NEAR(e.distance, 0.1, 1e-15);
+}
+
+TEST(ContactForce, PenaltyPushesToTheSideTheNodeIsOnAndConservesMomentum) {
+  for (double side : {1.0, -1.0}) {
+    const Assembly a = nodeAndTriangle(Vec3(0.2, 0.3, side * 0.5));
+    const Model model = makeModel(a, 1.0);
+    ContactTerm term(model, givenParameters(a, 0.1, 1000.0));
+    Forces f = Forces::Zero(3, a.numNodes());
+    ContactDiagnostics d;
+    Positions x = a.folded;
+    x(2, 3) = side * 0.04;
+    const double energy = term.evaluate(x, f, d);
+    // k (h* - |h|) = 1000 x 0.06 = 60 N along +-z on the node.
+    EXPECT_NEAR(f(2, 3), side * 60.0, 1e-9);
+    EXPECT_NEAR(f(2, 0), -side * 60.0 * 0.5, 1e-9);
+    EXPECT_NEAR(f(2, 1), -side * 60.0 * 0.2, 1e-9);
+    EXPECT_NEAR(f(2, 2), -side * 60.0 * 0.3, 1e-9);
+    EXPECT_NEAR(energy, 0.5 * 1000.0 * 0.06 * 0.06, 1e-12);
+    EXPECT_LT(f.rowwise().sum().norm(), 1e-13 * 60.0);
+    EXPECT_EQ(d.active_contacts, 1);
+    EXPECT_NEAR(d.min_gap_m, 0.04, 1e-15);
+    EXPECT_NEAR(d.max_penetration_m, 0.06, 1e-15);
+    EXPECT_EQ(d.crossings, 0);
+  }
+}
+
+TEST(ContactForce, ForcesAreMinusTheFiniteDifferenceGradientOfTheEnergy) {
+  // A tilted, scaled triangle and a node inside its footprint; also two crossing edges.
+  Assembly a = emptyAssembly();
+  Positions tri(3, 3);
+  tri << 0.1, 1.2, 0.3, -0.05, 0.1, 0.9, 0.02, 0.15, -0.1;
+  Triangles t(3, 1);
+  t << 0, 1, 2;
+  addMember(a, "sheet", tri, t);
+  Positions probe(3, 1);
+  probe << 0.5, 0.3, 0.4;
+  addMember(a, "probe", probe, Triangles(3, 0));
+  const Model model = makeModel(a, 1.0);
+  ContactTerm term(model, givenParameters(a, 0.2, 500.0));
+  Positions x = a.folded;
+  x.col(3) = Vec3(0.5, 0.3, 0.09);
+  Forces f = Forces::Zero(3, x.cols());
+  ContactDiagnostics d;
+  term.evaluate(x, f, d);
+  ASSERT_EQ(d.active_contacts, 1);
+  const double delta = 1e-6;
+  double worst = 0.0;
+  for (int n = 0; n < x.cols(); ++n)
+    for (int c = 0; c < 3; ++c) {
+      Positions xp = x, xm = x;
+      xp(c, n) += delta;
+      xm(c, n) -= delta;
+      const double gradient = (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta);
+      worst = std::max(worst, std::abs(f(c, n) + gradient));
+    }
+  EXPECT_LT(worst, 1e-6 * f.col(3).norm());
+}
+
+TEST(ContactForce, EdgeEdgeForcesMatchGradientAndConserveMomentum) {
+  // Two triangles whose edges cross at a distance 0.05 with no node over the other's footprint.
+  Assembly a = emptyAssembly();
+  Positions lower(3, 3), upper(3, 3);
+  lower << 0.0, 1.0, 0.5, 0.0, 0.0, -1.0, 0.0, 0.0, -0.5;
+  upper << 0.3, 0.3, 0.8, -0.5, 0.5, 0.0, 0.05, 0.05, 0.6;
+  Triangles t(3, 1);
+  t << 0, 1, 2;
+  addMember(a, "lower", lower, t);
+  addMember(a, "upper", upper, t);
+  const Model model = makeModel(a, 1.0);
+  ContactTerm term(model, givenParameters(a, 0.05 + 0.03, 300.0, true));
+  Positions x = a.folded;
+  x(2, 3) = x(2, 4) = 0.02;
+  Forces f = Forces::Zero(3, x.cols());
+  ContactDiagnostics d;
+  term.evaluate(x, f, d);
+  ASSERT_EQ(d.edge_edge_contacts, 1);
+  EXPECT_NEAR(f.col(3).z() + f.col(4).z(), 300.0 * (0.08 - 0.02), 1e-9);
+  EXPECT_LT(f.rowwise().sum().norm(), 1e-12);
+  const double delta = 1e-6;
+  double worst = 0.0;
+  for (int n = 0; n < x.cols(); ++n)
+    for (int c = 0; c < 3; ++c) {
+      Positions xp = x, xm = x;
+      xp(c, n) += delta;
+      xm(c, n) -= delta;
+      worst = std::max(worst, std::abs(f(c, n) + (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta)));
+    }
+  EXPECT_LT(worst, 1e-6 * f.norm());
+}
+
+TEST(ContactDynamics, NodeApproachingFromEitherSideStopsAtAboutHStarAndNeverCrosses) {
+  const double thickness = 0.1, stiffness = 100.0, speed = 0.5, dt = 1e-3;
+  for (double side : {1.0, -1.0}) {
+    // Node above (or below) the centroid, all masses 1 kg, everything free.
+    const Assembly a = nodeAndTriangle(Vec3(1.0 / 3.0, 1.0 / 3.0, side * 0.5));
+    const Model model = makeModel(a, 1.0);
+    ContactTerm term(model, givenParameters(a, thickness, stiffness));
+    Positions x = a.folded;
+    Velocities v = Velocities::Zero(3, 4);
+    v(2, 3) = -side * speed;
+    const Eigen::Vector3d momentum0 = v.rowwise().sum();
+    double min_gap = 1e9, energy0 = 0.5 * speed * speed, worst_energy = 0.0, worst_momentum = 0.0;
+    ContactDiagnostics d;
+    // Central differences in velocity form (kick-drift), unit masses.
+    Forces f = Forces::Zero(3, 4);
+    double potential = term.evaluate(x, f, d);
+    for (int step = 0; step < 3000; ++step) {
+      Velocities v_half = v + 0.5 * dt * f;
+      x += dt * v_half;
+      f.setZero();
+      potential = term.evaluate(x, f, d);
+      v = v_half + 0.5 * dt * f;
+      const double gap = side * (x(2, 3) - x.block(2, 0, 1, 3).mean());
+      min_gap = std::min(min_gap, gap);
+      ASSERT_GT(gap, 0.0) << "crossed at step " << step;
+      ASSERT_EQ(d.crossings, 0);
+      const double kinetic = 0.5 * v.squaredNorm();
+      worst_energy = std::max(worst_energy, std::abs(kinetic + potential - energy0) / energy0);
+      worst_momentum = std::max(worst_momentum, (v.rowwise().sum() - momentum0).norm());
+    }
+    // Relative motion of a 1 kg node against a 3 kg translating triangle: reduced mass 3/4.
+    const double expected = thickness - speed * std::sqrt(0.75 / stiffness);
+    EXPECT_NEAR(min_gap, expected, 0.01 * thickness) << "side " << side;
+    EXPECT_LT(worst_momentum, 1e-13);
+    EXPECT_LT(worst_energy, 0.01);
+    EXPECT_EQ(d.total_crossings, 0);
+    // It bounced back: separating now.
+    EXPECT_GT(side * (v(2, 3) - v(2, 0)), 0.9 * speed);
+  }
+}
+
+TEST(ContactDynamics, DampingRemovesEnergyAndConservesMomentum) {
+  const Assembly a = nodeAndTriangle(Vec3(1.0 / 3.0, 1.0 / 3.0, 0.3));
+  Model model = makeModel(a, 1.0);
+  ContactModel p = givenParameters(a, 0.1, 100.0);
+  p.damping_ratio = 0.5;
+  ContactTerm term(model, p);
+  ContactDampingTerm damping(term);
+  Positions x = a.folded;
+  Velocities v = Velocities::Zero(3, 4);
+  v(2, 3) = -0.5;
+  ContactDiagnostics d;
+  const double dt = 1e-3;
+  Forces f = Forces::Zero(3, 4);
+  for (int step = 0; step < 2000; ++step) {
+    f.setZero();
+    term.evaluate(x, f, d);
+    damping.evaluate(v, f);
+    v += dt * f;
+    x += dt * v;
+    ASSERT_LT(std::abs(v.rowwise().sum().z() + 0.5), 1e-12);
+  }
+  // Restitution below 1: the relative separation speed is smaller than the approach speed.
+  EXPECT_LT(v(2, 3) - v(2, 0), 0.5 * 0.8);
+  EXPECT_GT(v(2, 3) - v(2, 0), 0.0);
+}
+
+TEST(ContactParameters, DefaultsFromTheFoldedMeshAndMaterial) {
+  // Two sheets 0.02 apart, edges 0.1: h* = 0.5 x 0.02; k = E t.
+  const Assembly a = twoSheets(6, 0.1, 0.02, 0.03, 0.02);
+  const ContactModel c = ContactModel::resolve(ContactParams(), a);
+  EXPECT_TRUE(c.thickness_derived);
+  EXPECT_TRUE(c.stiffness_derived);
+  EXPECT_NEAR(c.folded_layer_spacing_m, 0.02, 1e-12);
+  EXPECT_NEAR(c.thickness_m, 0.01, 1e-12);
+  EXPECT_NEAR(c.stiffness_n_m, 3.5e9 * 1.27e-4, 1e-6);
+  EXPECT_NEAR(c.smallest_edge_m, 0.1, 1e-12);
+  EXPECT_NEAR(c.memory_band_m, 0.02, 1e-12);
+  EXPECT_GE(c.cell_size_m, 2.0 * c.memory_band_m);
+  // Far-apart layers: bounded by half the smallest edge.
+  const ContactModel far = ContactModel::resolve(ContactParams(), twoSheets(6, 0.1, 5.0));
+  EXPECT_NEAR(far.thickness_m, 0.05, 1e-12);
+  EXPECT_FALSE(std::isfinite(far.folded_layer_spacing_m));
+  // Given values are kept; negative ones are refused naming the key.
+  ContactParams given;
+  given.thickness_m = 0.004;
+  given.stiffness_n_m = 12.0;
+  const ContactModel g = ContactModel::resolve(given, a);
+  EXPECT_EQ(g.thickness_m, 0.004);
+  EXPECT_EQ(g.stiffness_n_m, 12.0);
+  given.stiffness_n_m = -1.0;
+  try {
+    ContactModel::resolve(given, a);
+    FAIL() << "negative stiffness accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "contact.stiffness_n_m");
+  }
+  EXPECT_NE(c.describe().find("derived"), std::string::npos);
+}
+
+TEST(ContactStartup, NamesTheFirstOffendingPair) {
+  // Upper sheet 0.01 above the lower one; h* = 0.05 given: the folded configuration is in contact.
+  const Assembly a = twoSheets(5, 0.1, 0.01, 0.03, 0.02);
+  ContactParams p;
+  p.thickness_m = 0.05;
+  p.stiffness_n_m = 10.0;
+  const ContactModel c = ContactModel::resolve(p, a);
+  // Brute force: the lowest node with a pair, then its lowest triangle.
+  int first_node = -1, first_triangle = -1;
+  for (int n = 0; n < a.numNodes() && first_node < 0; ++n)
+    for (int t = 0; t < a.numTriangles(); ++t) {
+      if ((a.triangles.col(t).array() == n).any()) continue;
+      NodeTriangleProximity q;
+      if (!nodeTriangleProximity(a.folded.col(n), a.folded.col(a.triangles(0, t)), a.folded.col(a.triangles(1, t)),
+                                 a.folded.col(a.triangles(2, t)), q))
+        continue;
+      if (q.insideFootprint() && std::abs(q.signed_distance) < 0.05) {
+        first_node = n;
+        first_triangle = t;
+        break;
+      }
+    }
+  ASSERT_GE(first_node, 0);
+  try {
+    checkConfigurationFreeOfContact(c, a);
+    FAIL() << "contact within h* not detected";
+  } catch (const InterpenetrationError& e) {
+    EXPECT_EQ(e.node(), first_node);
+    EXPECT_EQ(e.triangle(), first_triangle);
+    EXPECT_EQ(e.nodeMember(), first_node < 25 ? 0 : 1);
+    EXPECT_EQ(e.triangleMember(), first_node < 25 ? 1 : 0);
+    EXPECT_NEAR(e.distance(), 0.01, 1e-12);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("node " + std::to_string(first_node) + " (member 'lower')"), std::string::npos) << what;
+    EXPECT_NE(what.find("triangle " + std::to_string(first_triangle)), std::string::npos) << what;
+    EXPECT_NE(what.find("(member 'upper')"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.01 m"), std::string::npos) << what;
+  }
+  // The term runs the same check at construction.
+  Model model = makeModel(a, 1.0);
+  model.scenario.contact = p;
+  EXPECT_THROW(ContactTerm term(model), InterpenetrationError);
+  // A clear configuration passes.
+  p.thickness_m = 0.005;
+  EXPECT_NO_THROW(checkConfigurationFreeOfContact(ContactModel::resolve(p, a), a));
+}
+
+TEST(ContactBroadPhase, FindsExactlyThePairsBruteForceFinds) {
+  // Two crumpled, interleaved sheets (deterministic seed) and a folded strip.
+  std::mt19937 generator(20261212);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  Assembly a = emptyAssembly();
+  Positions x;
+  Triangles t;
+  const double h = 0.05;
+  gridMesh(24, 20, [&](int i, int j) { return Vec3(i * h, j * h, 0.0); }, x, t, true);
+  addMember(a, "lower", x, t);
+  gridMesh(20, 24, [&](int i, int j) { return Vec3(0.1 + i * h, 0.05 + j * h, 0.2); }, x, t);
+  addMember(a, "upper", x, t);
+  contact_test::zFoldedSheet(30, 12, h, 0.06, 3, x, t);
+  x.row(2).array() += 0.5;
+  addMember(a, "strip", x, t);
+  const ContactModel c = givenParameters(a, 0.02, 10.0);
+  const Model model = makeModel(a, 1.0);
+  ContactTerm term(model, c);
+
+  // Crumple: every node moved by up to 0.45 h in each direction, the upper sheet lowered.
+  Positions y = a.folded;
+  for (int n = 0; n < y.cols(); ++n) {
+    for (int d = 0; d < 3; ++d) y(d, n) += 0.45 * h * jitter(generator);
+    if (n >= 480 && n < 960) y(2, n) -= 0.2;
+  }
+  Forces f = Forces::Zero(3, y.cols());
+  ContactDiagnostics diagnostics;
+  term.evaluate(y, f, diagnostics);
+  std::vector<std::pair<int, int>> hashed;
+  term.candidatePairs(hashed);
+
+  std::vector<std::pair<int, int>> brute;
+  int active = 0;
+  for (int n = 0; n < y.cols(); ++n)
+    for (int k = 0; k < a.numTriangles(); ++k) {
+      if ((a.triangles.col(k).array() == n).any()) continue;
+      NodeTriangleProximity q;
+      if (!nodeTriangleProximity(y.col(n), y.col(a.triangles(0, k)), y.col(a.triangles(1, k)), y.col(a.triangles(2, k)), q))
+        continue;
+      if (std::abs(q.signed_distance) < c.memory_band_m && q.insideFootprint(ContactModel::kMemoryFootprintTolerance))
+        brute.emplace_back(n, k);
+      if (std::abs(q.signed_distance) < c.thickness_m && q.insideFootprint()) ++active;
+    }
+  EXPECT_GT(brute.size(), 100u);
+  EXPECT_EQ(hashed, brute);
+  EXPECT_EQ(diagnostics.active_contacts, active);
+  const std::vector<NodeTrianglePair> pairs = findNodeTrianglePairs(y, a.triangles, c.thickness_m, c.cell_size_m);
+  EXPECT_EQ(static_cast<int>(pairs.size()), active);
+}
+
+TEST(ContactBroadPhase, EdgeEdgePairsMatchBruteForce) {
+  std::mt19937 generator(7);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  const Assembly a = twoSheets(12, 0.05, 0.2, 0.013, 0.021);
+  const ContactModel c = givenParameters(a, 0.02, 10.0, true);
+  ContactTerm term(makeModel(a, 1.0), c);
+  Positions y = a.folded;
+  for (int n = 0; n < y.cols(); ++n) {
+    for (int d = 0; d < 3; ++d) y(d, n) += 0.02 * jitter(generator);
+    if (n >= 144) y(2, n) -= 0.2;
+  }
+  Forces f = Forces::Zero(3, y.cols());
+  ContactDiagnostics diagnostics;
+  term.evaluate(y, f, diagnostics);
+  const Eigen::Matrix2Xi& e = term.edges();
+  int brute = 0;
+  for (int i = 0; i < e.cols(); ++i)
+    for (int j = i + 1; j < e.cols(); ++j) {
+      if (e(0, i) == e(0, j) || e(0, i) == e(1, j) || e(1, i) == e(0, j) || e(1, i) == e(1, j)) continue;
+      EdgeEdgeProximity p;
+      if (!edgeEdgeProximity(y.col(e(0, i)), y.col(e(1, i)), y.col(e(0, j)), y.col(e(1, j)), p)) continue;
+      if (p.s > 0.0 && p.s < 1.0 && p.t > 0.0 && p.t < 1.0 && p.distance < c.thickness_m && p.distance > 0.0) ++brute;
+    }
+  EXPECT_GT(brute, 10);
+  EXPECT_EQ(diagnostics.edge_edge_contacts, brute);
+  EXPECT_LT(f.rowwise().sum().norm(), 1e-9);
+}
+
+TEST(ContactTerm, DeterministicForAnyThreadCountAndAllocationFreeOnceWarm) {
+  const Assembly a = twoSheets(30, 0.02, 0.03, 0.007, 0.004);
+  const ContactModel c = givenParameters(a, 0.01, 50.0);
+  Model model = makeModel(a, 1.0);
+  Positions y = a.folded;
+  for (int n = 900; n < y.cols(); ++n) y(2, n) -= 0.025 + 0.002 * std::sin(0.37 * n);
+  const int max_threads = omp_get_max_threads();
+  std::vector<Forces> results;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    ContactTerm term(model, c);
+    Forces f = Forces::Zero(3, y.cols());
+    ContactDiagnostics d;
+    term.evaluate(y, f, d);
+    EXPECT_GT(d.active_contacts, 500);
+    results.push_back(f);
+    // Warm: small motions afterwards allocate nothing.
+    const long long growths = term.bufferGrowths();
+    for (int step = 0; step < 5; ++step) {
+      Positions z = y;
+      z.row(2).array() += 1e-4 * step;
+      f.setZero();
+      term.evaluate(z, f, d);
+    }
+    EXPECT_EQ(term.bufferGrowths(), growths);
+  }
+  omp_set_num_threads(max_threads);
+  EXPECT_TRUE(results[0] == results[1]);
+  EXPECT_TRUE(results[0] == results[2]);
+}
+
+TEST(ContactTerm, ComputeWritesDiagnosticsIntoTheStateAndDisabledDoesNothing) {
+  const Assembly a = twoSheets(5, 0.1, 0.04, 0.03, 0.02);
+  Model model = makeModel(a, 1.0);
+  model.scenario.contact.thickness_m = 0.03;
+  model.scenario.contact.stiffness_n_m = 10.0;
+  model.scenario.contact.damping_ratio = 0.2;
+  std::vector<std::unique_ptr<ForceTerm>> terms = makeContactTerms(model);
+  ASSERT_EQ(terms.size(), 2u);
+  EXPECT_STREQ(terms[0]->name(), "contact");
+  EXPECT_EQ(terms[0]->kind(), ForceKind::Conservative);
+  EXPECT_STREQ(terms[1]->name(), "contact_damping");
+  EXPECT_EQ(terms[1]->kind(), ForceKind::Dissipative);
+  State state;
+  state.node_position = a.folded;
+  state.node_position.bottomRightCorner(1, 25).array() -= 0.02;  // upper sheet at 0.02
+  state.node_velocity = Velocities::Zero(3, a.numNodes());
+  state.node_velocity.bottomRightCorner(1, 25).array() = -1.0;
+  StepContext ctx{model, state, 0.0, 1e-4};
+  Forces f = Forces::Zero(3, a.numNodes());
+  const double energy = terms[0]->compute(ctx, f);
+  EXPECT_GT(state.contact.active_contacts, 0);
+  EXPECT_NEAR(state.contact.min_gap_m, 0.02, 1e-12);
+  EXPECT_NEAR(state.contact.max_penetration_m, 0.01, 1e-12);
+  EXPECT_NEAR(energy, state.contact.active_contacts * 0.5 * 10.0 * 0.01 * 0.01, 1e-12);
+  Forces g = Forces::Zero(3, a.numNodes());
+  EXPECT_EQ(terms[1]->compute(ctx, g), 0.0);
+  EXPECT_GT(g.bottomRightCorner(1, 25).sum(), 0.0);  // damping opposes the approach
+  EXPECT_LT(g.rowwise().sum().norm(), 1e-12);
+
+  model.scenario.contact.enabled = false;
+  EXPECT_TRUE(makeContactTerms(model).empty());
+  ContactTerm off(model);
+  f.setZero();
+  EXPECT_EQ(off.compute(ctx, f), 0.0);
+  EXPECT_EQ(f.norm(), 0.0);
+}
