@@ -1,5 +1,7 @@
 #include "inflatable_deployment/core/forces/pressure.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "inflatable_deployment/core/model.hpp"
@@ -86,7 +88,16 @@ void PressureTerm::finish(StepContext& ctx) {
   if (!gasStateReady(state)) return;
   // Volumes at x(t + dt) and the rate over the step, for the next gas step.
   computeVolumes(gas_, state.node_position, new_volume_);
+  const double k = gas_.gas.heat_capacity_ratio;
   for (size_t j = 0; j < gas_.compartments.size(); ++j) {
+    // The gas step followed V(t) + dV/dt dt with last step's rate; the measured V(t + dt)
+    // differs by O(dt^2): close the gap isentropically, so that the gas has done exactly the
+    // volume work of the actual path (no drift of T V^(k-1), no drift of the energy balance).
+    if (load_valid_) {
+      const double predicted = std::max(state.compartment_volume[j] + state.compartment_volume_rate[j] * ctx.dt_s,
+                                        gas_.compartments[j].minimum_volume_m3);
+      state.compartment_internal_energy[j] *= std::pow(predicted / new_volume_[j], k - 1.0);
+    }
     state.compartment_volume_rate[j] =
         ctx.dt_s > 0.0 ? (new_volume_[j] - state.compartment_volume[j]) / ctx.dt_s : 0.0;
     state.compartment_volume[j] = new_volume_[j];

@@ -13,6 +13,7 @@
 /// nodal forces f_i = m_i alpha x (x_i - c_s), alpha = I_s^-1 tau (I_s the segment's inertia
 /// tensor about its centre of mass c_s): zero net force, net torque exactly tau.
 
+#include <Eigen/Geometry>  // cross products
 #include <Eigen/Core>
 
 #include "inflatable_deployment/core/assembly.hpp"

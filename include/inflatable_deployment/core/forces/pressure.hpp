@@ -15,6 +15,9 @@
 /// - compute(): pressure forces at x(t) with P(t) (start-of-step pressures, consistent with the
 ///   central-difference work integral f(t) . (x(t+dt) - x(t-dt)) / 2).
 /// - finish(): volumes V(t + dt) from the new positions, dV/dt = (V(t+dt) - V(t)) / dt, P, T.
+///   The gas step followed V(t) + dV/dt_prev dt; the O(dt^2) gap to the measured V(t + dt) is
+///   closed isentropically (U *= (V_predicted / V_measured)^(k-1)), so the gas does exactly the
+///   volume work of the actual path and the energy balance does not drift.
 ///
 /// @code
 ///   ValveCommandQueue queue;

@@ -9,6 +9,7 @@
 /// the Assembly (compartments, caps, hinges). Names are resolved to indices here; an unknown
 /// name throws ConfigError naming the key, e.g. "passages[0].from".
 
+#include <Eigen/Geometry>  // cross products
 #include <string>
 #include <utility>
 #include <vector>
