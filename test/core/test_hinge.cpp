@@ -1,0 +1,179 @@
+// Fold-hinge restoring moments (METHOD.md section 5, Eq 11): saturation, small-angle slope,
+// zero-net-force nodal forces with the exact torque, and the HingeTerm on a folded tube.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "inflatable_deployment/core/forces/hinge.hpp"
+#include "inflatable_deployment/core/model.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+constexpr double kE = 1.08e8, kT = 104e-6, kR = 0.012, kC = 3.12;
+
+Vec3 netTorque(const Forces& f, const Positions& x, const IndexList& nodes, const Vec3& about) {
+  Vec3 torque = Vec3::Zero();
+  for (int i : nodes) torque += (Vec3(x.col(i)) - about).cross(Vec3(f.col(i)));
+  return torque;
+}
+
+// A tube of two straight segments of `rings_per_segment` rings each (ring spacing h, radius r)
+// sharing the crease ring, folded to the given included angle about the y axis at the crease.
+Model foldedTube(double included_deg, int ring_nodes, int rings_per_segment) {
+  Model model;
+  Assembly& a = model.assembly;
+  const double h = 0.01;
+  const int rings = 2 * rings_per_segment + 1;
+  const double deflection = kPi - degToRad(included_deg);
+  a.unstressed.resize(3, rings * ring_nodes);
+  for (int i = 0; i < rings; ++i) {
+    for (int j = 0; j < ring_nodes; ++j) {
+      const double phi = 2.0 * kPi * j / ring_nodes;
+      Vec3 p(kR * std::cos(phi), kR * std::sin(phi), h * (i - rings_per_segment));  // crease at z = 0
+      if (i > rings_per_segment) {  // segment b rotated about y through the crease
+        p = Eigen::AngleAxisd(deflection, Vec3::UnitY()) * p;
+      }
+      a.unstressed.col(i * ring_nodes + j) = p;
+    }
+  }
+  a.folded = a.unstressed;
+  MembraneMaterial material;
+  material.youngs_modulus_pa = kE;
+  material.thickness_m = kT;
+  a.materials.push_back(material);
+  MemberMesh member;
+  member.name = "tube";
+  member.section_radius_m = kR;
+  a.members.push_back(member);
+  Hinge hinge;
+  hinge.name = "tube_hinge_0";
+  auto ring = [&](int i) {
+    IndexList nodes;
+    for (int j = 0; j < ring_nodes; ++j) nodes.push_back(i * ring_nodes + j);
+    return nodes;
+  };
+  hinge.ring = ring(rings_per_segment);
+  hinge.ring_a = ring(0);
+  hinge.ring_b = ring(rings - 1);
+  for (int i = 0; i < rings; ++i) {
+    if (i == rings_per_segment) continue;
+    for (int n : ring(i)) (i < rings_per_segment ? hinge.nodes_a : hinge.nodes_b).push_back(n);
+  }
+  hinge.compartment_a = 0;
+  hinge.compartment_b = 1;
+  hinge.section_radius_m = kR;
+  a.hinges.push_back(hinge);
+  model.node_mass = Eigen::VectorXd::Constant(a.numNodes(), 1e-4);
+  for (int n : hinge.ring_b) model.node_mass(n) += 0.0757 / ring_nodes;  // tip column lumped
+  model.scenario.gas.ambient_pressure_pa = 1030.0;
+  model.scenario.hinges.enabled = true;
+  return model;
+}
+}  // namespace
+
+TEST(HingeMoment, SaturatesAtPiDpRCubed) {
+  const double dp = 31e3 - 1030.0;
+  const double saturation = kPi * dp * kR * kR * kR;
+  EXPECT_NEAR(hingeMoment(dp, kR, kE, kT, kPi, kC), saturation, 1e-12 * saturation);
+  EXPECT_NEAR(hingeMoment(dp, kR, kE, kT, degToRad(140.0), kC), saturation, 1e-12 * saturation);
+  EXPECT_LT(hingeMoment(dp, kR, kE, kT, degToRad(1.0), kC), saturation);
+  EXPECT_EQ(hingeMoment(0.0, kR, kE, kT, 1.0, kC), 0.0);
+  EXPECT_EQ(hingeMoment(-5.0, kR, kE, kT, 1.0, kC), 0.0);
+  EXPECT_EQ(hingeMoment(dp, kR, kE, kT, 0.0, kC), 0.0);
+  std::printf("[ figures  ] hinge saturation pi dp r^3 = %.6e N m (dp = %.0f Pa, r = %.3f m)\n", saturation, dp, kR);
+}
+
+TEST(HingeMoment, SmallAngleSlopeMatchesTheFormula) {
+  // dM/dtheta at 0 = pi dp r^3 * (c E t / (dp r)) / 2 = c pi E t r^2 / 2, independent of dp.
+  const double slope = kC * kPi * kE * kT * kR * kR / 2.0;
+  for (double dp : {1e5, 1e7}) {
+    const double theta = 1e-9;
+    EXPECT_NEAR(hingeMoment(dp, kR, kE, kT, theta, kC) / theta, slope, 1e-6 * slope) << "dp = " << dp;
+  }
+  // And the full formula at an intermediate angle.
+  const double dp = 2e4, theta = 0.05;
+  const double expected =
+      kPi * dp * std::pow(kR, 3) * (1.0 - std::exp(-kC * kE * kT / (dp * kR) * std::tan(theta / 2.0)));
+  EXPECT_NEAR(hingeMoment(dp, kR, kE, kT, theta, kC), expected, 1e-13 * expected);
+  std::printf("[ figures  ] hinge small-angle slope c pi E t r^2 / 2 = %.6e N m/rad\n", slope);
+}
+
+TEST(HingeForces, ZeroNetForceAndExactTorque) {
+  Positions x(3, 40);
+  Eigen::VectorXd mass(40);
+  IndexList nodes;
+  for (int i = 0; i < 40; ++i) {
+    x.col(i) = Vec3(std::sin(1.7 * i), std::cos(0.9 * i + 0.3), 0.5 * std::sin(2.3 * i + 1.0)) * 0.02 + Vec3(1, 2, 3);
+    mass(i) = 1e-3 * (1.0 + 0.5 * std::sin(3.1 * i));
+    nodes.push_back(i);
+  }
+  const Vec3 torque(0.3, -0.7, 0.2);
+  Forces f = Forces::Zero(3, 40);
+  addTorqueAsNodalForces(nodes, x, mass, torque, f);
+  const double scale = f.cwiseAbs().maxCoeff();
+  EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * scale * 40);
+  // Torque about the centre of mass exactly; about any other point too (net force 0), up to
+  // the cancellation of measuring it 200 cluster sizes away.
+  Vec3 com = Vec3::Zero();
+  for (int i : nodes) com += mass(i) * x.col(i);
+  com /= mass.sum();
+  EXPECT_LT((netTorque(f, x, nodes, com) - torque).norm(), 1e-12 * torque.norm());
+  EXPECT_LT((netTorque(f, x, nodes, Vec3::Zero()) - torque).norm(), 1e-10 * torque.norm());
+}
+
+TEST(HingeTerm, FoldedTubeAnglesMomentAndForces) {
+  Model model = foldedTube(40.0, 12, 5);
+  HingeTerm term(model);
+  State state;
+  state.node_position = model.assembly.folded;
+  state.compartment_pressure = {31e3, 25e3};
+  StepContext ctx{model, state, 0.0, 1e-6};
+  Forces f = Forces::Zero(3, model.numNodes());
+  term.compute(ctx, f);
+  ASSERT_EQ(state.hinge_included_angle_rad.size(), 1u);
+  EXPECT_NEAR(radToDeg(state.hinge_included_angle_rad[0]), 40.0, 1e-9);
+  EXPECT_NEAR(radToDeg(state.hinge_deflection_rad[0]), 140.0, 1e-9);
+  const double dp = 0.5 * (31e3 + 25e3) - 1030.0;
+  const double expected = hingeMoment(dp, kR, kE, kT, degToRad(140.0), kC);
+  EXPECT_NEAR(state.hinge_moment_nm[0], expected, 1e-12 * expected);
+
+  // Net force zero on each segment, torque +M n on a and -M n on b, n = a x b: the fold opens.
+  const Hinge& hinge = model.assembly.hinges[0];
+  const HingeGeometry g = hingeGeometry(hinge, state.node_position);
+  Vec3 force_a = Vec3::Zero(), force_b = Vec3::Zero();
+  for (int i : hinge.nodes_a) force_a += f.col(i);
+  for (int i : hinge.nodes_b) force_b += f.col(i);
+  EXPECT_LT(force_a.norm() + force_b.norm(), 1e-12 * f.cwiseAbs().sum());
+  EXPECT_LT((netTorque(f, state.node_position, hinge.nodes_a, Vec3::Zero()) - expected * g.axis).norm(),
+            1e-12 * expected);
+  EXPECT_LT((netTorque(f, state.node_position, hinge.nodes_b, Vec3::Zero()) + expected * g.axis).norm(),
+            1e-12 * expected);
+  // Opening: a small step along the forces increases the included angle.
+  Positions moved = state.node_position + 1e-3 * f / f.cwiseAbs().maxCoeff() * 1e-3;
+  EXPECT_GT(hingeGeometry(hinge, moved).included_rad, state.hinge_included_angle_rad[0]);
+
+  // Switched off: angles still written, moment 0, no forces.
+  model.scenario.hinges.enabled = false;
+  HingeTerm off(model);
+  Forces g0 = Forces::Zero(3, model.numNodes());
+  state.hinge_included_angle_rad.clear();
+  off.compute(ctx, g0);
+  EXPECT_NEAR(radToDeg(state.hinge_included_angle_rad[0]), 40.0, 1e-9);
+  EXPECT_EQ(state.hinge_moment_nm[0], 0.0);
+  EXPECT_EQ(g0.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(HingeTerm, StraightTubeCarriesNoMoment) {
+  Model model = foldedTube(180.0, 8, 3);
+  HingeTerm term(model);
+  State state;
+  state.node_position = model.assembly.folded;
+  state.compartment_pressure = {31e3, 31e3};
+  StepContext ctx{model, state, 0.0, 1e-6};
+  Forces f = Forces::Zero(3, model.numNodes());
+  term.compute(ctx, f);
+  EXPECT_NEAR(state.hinge_deflection_rad[0], 0.0, 1e-7);
+  EXPECT_LT(state.hinge_moment_nm[0], 1e-6 * kPi * 3e4 * std::pow(kR, 3));
+}
