@@ -15,12 +15,11 @@
 
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/scenario.hpp"
+#include "inflatable_deployment/core/simulator.hpp"
 #include "inflatable_deployment/core/state.hpp"
 
 namespace inflatable_deployment {
 namespace core {
-
-class Simulator;
 
 /// A run-time valve command (from a service, a topic or the schedule).
 struct ValveRequest {
@@ -28,12 +27,6 @@ struct ValveRequest {
   std::string valve;                 ///< valve name
   Kind kind = Kind::OpenFraction;
   double value = 0.0;                ///< fraction [0, 1], mass flow [kg/s] (>= 0) or absolute pressure [Pa] (> 0)
-};
-
-/// Per-term wall-time profile of the steps taken so far.
-struct TermProfile {
-  std::string name;
-  double seconds = 0.0;              ///< accumulated wall time [s]
 };
 
 class DeploymentSession {

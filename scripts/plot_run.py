@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""Plots of one deploy_sim run directory into DIR/plots/*.png.
+
+usage: scripts/plot_run.py DIR
+
+compartment_pressures.png  gauge pressure of every compartment against time
+fold_angles.png            included angle of every hinge against time
+tip_coordinates.png        tip-ring centroid x and z of every tube against time
+energy.png                 kinetic, strain, work, dissipated and the balance error
+member_measures.png        tube length / torus outer diameter / lens best-fit focal length
+joint_velocities.png       speed of the tracked nodes (antenna joints) against time
+"""
+import csv
+import os
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_csv(path, key):
+    series = defaultdict(lambda: defaultdict(list))
+    if not os.path.exists(path):
+        return series
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            try:
+                name = row[key] if key else "all"
+                for k, v in row.items():
+                    if k != key:
+                        series[name][k].append(float(v))
+            except (ValueError, KeyError, TypeError):
+                continue  # a half-written last line of an interrupted run
+    return series
+
+
+def save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    print(f"  {path}")
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__)
+        return 2
+    run = sys.argv[1]
+    out = os.path.join(run, "plots")
+    os.makedirs(out, exist_ok=True)
+    ambient = 0.0
+    try:
+        import json
+        with open(os.path.join(run, "summary.json")) as f:
+            summary = json.load(f)
+        comps = summary.get("compartments", {})
+        for c in comps.values():
+            ambient = c["final_pressure_pa"] - c["final_gauge_pressure_pa"]
+            break
+        title = summary.get("scenario", "")
+    except (OSError, ValueError, KeyError):
+        title = ""
+
+    comp = read_csv(os.path.join(run, "compartments.csv"), "compartment")
+    if comp:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for name, s in sorted(comp.items())[:30]:
+            ax.plot(s["time_s"], [(p - ambient) / 1e3 for p in s["pressure_pa"]], label=name)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("gauge pressure [kPa]")
+        ax.set_title(f"{title}: compartment pressures")
+        if len(comp) <= 12:
+            ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "compartment_pressures.png"))
+
+    hinges = read_csv(os.path.join(run, "hinges.csv"), "hinge")
+    if hinges:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for name, s in sorted(hinges.items())[:30]:
+            ax.plot(s["time_s"], s["included_angle_deg"], label=name)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("included angle [deg]")
+        ax.set_ylim(0, 185)
+        ax.set_title(f"{title}: fold angles")
+        if len(hinges) <= 12:
+            ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "fold_angles.png"))
+
+    tips = read_csv(os.path.join(run, "tips.csv"), "member")
+    if tips:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for name, s in sorted(tips.items()):
+            ax.plot(s["time_s"], [1e3 * v for v in s["x_m"]], label=f"{name} x")
+            ax.plot(s["time_s"], [1e3 * v for v in s["z_m"]], "--", label=f"{name} z")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("tip coordinate [mm]")
+        ax.set_title(f"{title}: tip x and z")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "tip_coordinates.png"))
+
+    energy = read_csv(os.path.join(run, "energy.csv"), None).get("all")
+    if energy:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for k in ("kinetic_j", "strain_j", "contact_j", "external_work_j", "dissipated_j"):
+            ax.plot(energy["time_s"], energy[k], label=k[:-2])
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("energy [J]")
+        ax.set_title(f"{title}: energy balance")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "energy.png"))
+
+    members = read_csv(os.path.join(run, "members.csv"), "member")
+    if members:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for name, s in sorted(members.items()):
+            ax.plot(s["time_s"], s["measure"], label=name)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("measure [m]")
+        ax.set_title(f"{title}: tube length / torus diameter / lens focal length")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "member_measures.png"))
+
+    nodes_path = os.path.join(run, "nodes.txt")
+    speeds = defaultdict(lambda: ([], []))
+    if os.path.exists(nodes_path):
+        with open(nodes_path) as f:
+            for line in f:
+                if line.startswith("#"):
+                    continue
+                parts = line.split()
+                if len(parts) != 8:
+                    continue
+                t, node = float(parts[0]), parts[1]
+                vx, vy, vz = map(float, parts[5:8])
+                speeds[node][0].append(t)
+                speeds[node][1].append((vx * vx + vy * vy + vz * vz) ** 0.5)
+    if speeds:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for node, (t, v) in sorted(speeds.items(), key=lambda kv: int(kv[0]))[:24]:
+            ax.plot(t, v, label=f"node {node}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("speed [m/s]")
+        ax.set_title(f"{title}: tracked node (joint) velocities")
+        if len(speeds) <= 12:
+            ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        save(fig, os.path.join(out, "joint_velocities.png"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,115 @@
+#include "inflatable_deployment/core/session.hpp"
+
+#include <atomic>
+
+#include "inflatable_deployment/core/contact/contact_term.hpp"
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/forces/hinge.hpp"
+#include "inflatable_deployment/core/forces/pressure.hpp"
+#include "inflatable_deployment/core/gas/valve_commands.hpp"
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+namespace {
+
+ValveCommand toCommand(const ValveRequest& request) {
+  ValveCommand c;
+  c.valve = request.valve;
+  c.value = request.value;
+  switch (request.kind) {
+    case ValveRequest::Kind::OpenFraction: c.action = ValveAction::SetFraction; break;
+    case ValveRequest::Kind::MassFlow: c.action = ValveAction::SetMassFlow; break;
+    case ValveRequest::Kind::TargetPressure: c.action = ValveAction::SetTargetPressure; break;
+  }
+  return c;
+}
+
+std::shared_ptr<const Model> compile(const Scenario& scenario) {
+  scenario.validate();
+  const Assembly assembly = buildAssembly(scenario);
+  return std::make_shared<const Model>(buildModel(scenario, assembly));
+}
+
+}  // namespace
+
+struct DeploymentSession::Impl {
+  std::unique_ptr<Simulator> simulator;
+  PressureTerm* pressure = nullptr;            // owned by the simulator
+  ValveCommandQueue queue;                     // requests from any thread
+  std::atomic<unsigned long long> applied{0};
+  std::atomic<unsigned long long> rejected{0};
+  std::vector<std::string> errors;             // scratch of applyPending
+};
+
+DeploymentSession::DeploymentSession(const Scenario& scenario) : model_(compile(scenario)), impl_(std::make_unique<Impl>()) {
+  impl_->simulator = std::make_unique<Simulator>(model_);
+  // Gas and pressure first, hinges next, contact last (the Simulator orders them that way too).
+  auto pressure = std::make_unique<PressureTerm>(*model_, nullptr);
+  impl_->pressure = pressure.get();
+  impl_->simulator->addTerm(std::move(pressure));
+  if (!model_->assembly.hinges.empty()) impl_->simulator->addTerm(std::make_unique<HingeTerm>(*model_));
+  for (auto& term : contact::makeContactTerms(*model_)) impl_->simulator->addTerm(std::move(term));
+  reset();
+}
+
+DeploymentSession::~DeploymentSession() = default;
+
+void DeploymentSession::reset() {
+  state_ = State();
+  impl_->simulator->reset(state_);
+  initializeGasState(impl_->pressure->gasModel(), state_.node_position, state_);
+}
+
+bool DeploymentSession::step() {
+  if (state_.pause.paused) return false;
+  // Between steps: the schedule due now, then the queued requests in the order received (so a
+  // request always wins over a schedule entry of the same step).
+  const GasModel& gas = impl_->pressure->gasModel();
+  applyValveSchedule(gas, state_, state_.time_s, timeStep());
+  if (impl_->queue.size() > 0) {
+    const long long rejected_before = state_.valve_commands_rejected;
+    impl_->errors.clear();
+    const int applied = impl_->queue.applyPending(gas, state_, &impl_->errors);
+    impl_->applied += static_cast<unsigned long long>(applied);
+    impl_->rejected += static_cast<unsigned long long>(state_.valve_commands_rejected - rejected_before);
+  }
+  return impl_->simulator->step(state_);
+}
+
+void DeploymentSession::clearPause() {
+  state_.pause.paused = false;
+  state_.pause.reason.clear();
+}
+
+double DeploymentSession::timeStep() const { return impl_->simulator->timeStep().step_s; }
+double DeploymentSession::stableTimeStep() const { return impl_->simulator->stableStep().limit_s; }
+
+bool DeploymentSession::finished() const {
+  return state_.time_s >= model_->scenario.integrator.duration_s - 0.5 * timeStep();
+}
+
+std::string DeploymentSession::validateValveRequest(const ValveRequest& request) const {
+  return validateValveCommand(impl_->pressure->gasModel(), toCommand(request));
+}
+
+bool DeploymentSession::queueValveRequest(const ValveRequest& request, std::string* error) {
+  const std::string message = validateValveRequest(request);
+  if (!message.empty()) {
+    ++impl_->rejected;
+    if (error) *error = message;
+    return false;
+  }
+  impl_->queue.push(toCommand(request));
+  return true;
+}
+
+size_t DeploymentSession::pendingValveRequests() const { return impl_->queue.size(); }
+unsigned long long DeploymentSession::valveRequestsApplied() const { return impl_->applied; }
+unsigned long long DeploymentSession::valveRequestsRejected() const { return impl_->rejected; }
+
+std::vector<TermProfile> DeploymentSession::profile() const { return impl_->simulator->profile(); }
+
+}  // namespace core
+}  // namespace inflatable_deployment

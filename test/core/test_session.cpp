@@ -1,0 +1,75 @@
+// DeploymentSession: both shipped scenarios compile into a runnable session, steps advance the
+// run with finite state, valve requests are validated and applied between steps in order.
+#include <gtest/gtest.h>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/scenario_loader.hpp"
+#include "inflatable_deployment/core/session.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+Scenario shipped(const std::string& name, const std::vector<ScenarioOverride>& overrides = {}) {
+  return loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/" + name + ".yaml", overrides);
+}
+}  // namespace
+
+TEST(Session, TubeValidationStepsWithFiniteState) {
+  DeploymentSession session(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
+  const Model& model = session.model();
+  EXPECT_EQ(model.assembly.compartments.size(), 2u);
+  EXPECT_EQ(model.assembly.hinges.size(), 1u);
+  EXPECT_GT(session.timeStep(), 0.0);
+  EXPECT_LE(session.timeStep(), session.stableTimeStep());
+  const Positions start = session.state().node_position;
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(session.step()) << session.state().pause.reason;
+  EXPECT_NEAR(session.state().time_s, 200 * session.timeStep(), 1e-12);
+  EXPECT_TRUE(session.state().node_position.allFinite());
+  // The inlet regulator opened at t = 0: gas flows into the bottom compartment.
+  EXPECT_GT(session.state().compartment_mass_flow_in[0], 0.0);
+  EXPECT_GT(session.state().compartment_gas_mass[0], 0.0);
+  // Fixed base ring did not move.
+  for (int n : model.assembly.fixed_nodes) EXPECT_EQ((session.state().node_position.col(n) - start.col(n)).norm(), 0.0);
+}
+
+TEST(Session, ValveRequestsAreValidatedAndAppliedInOrder) {
+  DeploymentSession session(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
+  std::string error;
+  EXPECT_FALSE(session.queueValveRequest({"no_such_valve", ValveRequest::Kind::OpenFraction, 0.5}, &error));
+  EXPECT_NE(error.find("no_such_valve"), std::string::npos) << error;
+  EXPECT_FALSE(session.queueValveRequest({"inlet", ValveRequest::Kind::OpenFraction, 1.5}, &error));
+  EXPECT_FALSE(session.queueValveRequest({"inlet", ValveRequest::Kind::MassFlow, -1.0}, &error));
+  EXPECT_FALSE(session.queueValveRequest({"inlet", ValveRequest::Kind::TargetPressure, 0.0}, &error));
+  EXPECT_EQ(session.valveRequestsRejected(), 4u);
+  EXPECT_EQ(session.pendingValveRequests(), 0u);
+  for (int i = 100; i >= 1; --i) ASSERT_TRUE(session.queueValveRequest({"inlet", ValveRequest::Kind::OpenFraction, i / 100.0}, &error));
+  EXPECT_EQ(session.pendingValveRequests(), 100u);
+  ASSERT_TRUE(session.step());
+  EXPECT_EQ(session.pendingValveRequests(), 0u);
+  EXPECT_EQ(session.valveRequestsApplied(), 100u);
+  EXPECT_DOUBLE_EQ(session.state().valve_open_fraction[0], 0.01);  // the last one received wins
+  // An imposed mass flow shows up as the compartment inflow.
+  ASSERT_TRUE(session.queueValveRequest({"inlet", ValveRequest::Kind::MassFlow, 3e-5}, &error));
+  ASSERT_TRUE(session.step());
+  ASSERT_TRUE(session.step());
+  EXPECT_NEAR(session.state().compartment_mass_flow_in[0], 3e-5, 1e-12);
+}
+
+TEST(Session, AntennaBuildsAndSteps) {
+  DeploymentSession session(shipped("iae_antenna", {parseOverride("integrator.threads=1")}));
+  EXPECT_EQ(session.model().numNodes(), 596);
+  EXPECT_EQ(session.model().numTriangles(), 1152);
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(session.step()) << session.state().pause.reason;
+  EXPECT_TRUE(session.state().node_position.allFinite());
+}
+
+TEST(Session, StepAboveTheLimitIsRefused) {
+  Scenario s = shipped("tube_validation");
+  DeploymentSession probe(s);
+  s.integrator.time_step_s = 1.5 * probe.stableTimeStep();
+  EXPECT_THROW(DeploymentSession refused(s), NumericalError);
+  s.integrator.substep_if_unstable = true;
+  DeploymentSession substepped(s);
+  EXPECT_NEAR(substepped.timeStep(), s.integrator.time_step_s, 1e-15);
+  ASSERT_TRUE(substepped.step());
+}
