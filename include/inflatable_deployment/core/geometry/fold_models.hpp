@@ -1,0 +1,151 @@
+#pragma once
+/// @file fold_models.hpp
+/// Parametric fold models of the three members (METHOD.md section 1): for each member the
+/// unstressed (design) mesh and the folded (initial) mesh with identical topology, as pure
+/// functions of MemberParams / FoldParams plus a placement.
+///
+/// Constructions (all lengths SI):
+/// - **Tube** (1.1): rings x nodes_per_ring, refinement r -> (rings-1) r + 1 rings of
+///   nodes_per_ring r nodes. Unstressed ring i at axial distance L i/(n_ring-1), node j at angle
+///   2 pi j / n_c in the (e1, e2) plane. Folded: the axis becomes a polyline of `segments`
+///   straight pieces of length L/k whose vertices are the fold rings (they must lie on mesh
+///   rings: k divides n_ring - 1, else ConfigError). Every ring is a section of Eq 1
+///   (flattenedRing, chord-preserving) with the width along the fold axis e1 and the thickness in
+///   the fold plane: interior rings use R2 (flattened_arc_radius_m, default 4 R1); fold rings are
+///   creases pressed flat down to a layer gap FoldOptions::crease_gap_ratio x R1; both end rings
+///   stay round (a fixed base and a rigid tip body cannot change shape); the curvature is tapered
+///   linearly over FoldOptions::taper_rings rings. The crease ring's frame bisects the two
+///   segments (tangent = normalised sum of the segment directions).
+///   fold_in_half: segment 0 stays on the axis, segment 1 is rotated about e1 by the deflection
+///   180 - included_angle_deg. z_fold: segment 0 stays on the axis, segments 1.. alternate
+///   down/up, tilted by zfold_tilt_deg (0: the smallest tilt giving a stacking pitch of
+///   FoldOptions::zfold_pitch_ratio x R1), drifting along -e2.
+/// - **Torus** (1.2): sections = rings x r, nodes_per_section = nodes_per_ring x r, axis circle
+///   radius R about the placement axis; sections ordered by azimuth (axis tangent +e_phi), node m
+///   at angle 2 pi m / n_s from the outward radial direction towards -axis. Folded (zigzag): the
+///   axis is the polygon of Eqs 2-6 (ZigzagPolygon, vertex 0 low); sections at the vertices are
+///   creases, the others Eq 1 sections, width along the radial direction of the side.
+/// - **Lens** (1.3): reflector z = d - rho^2/(4 f) (d = D^2/(16 f), rim plane z = 0, vertex on
+///   +axis), canopy its mirror image; rings at rho_i = (D/2) i / n_r, i = 1..n_r (ring n_r is the
+///   shared rim), plus one apex node per surface. Folded (documented construction, see
+///   lensFoldedPositions): (1) nest: canopy nodes at their mirror partners on the reflector;
+///   (2) meridional fold: radii scaled by fold_ratio with a zigzag (alternating by ring) that
+///   returns part of the meridian length; (3) circumferential zigzag of `sides` = nodes per ring
+///   alternating offsets along the axis (each latitude circle becomes the zigzag polygon of
+///   Eqs 2-6 at radius fold_ratio rho, its chords kept exactly when the height budget allows);
+///   both amplitudes are scaled by one factor so the folded lens height stays below
+///   FoldOptions::lens_max_height_m; finally the canopy is offset canopy_offset_m inwards along
+///   the mitred normal of the folded reflector (so the layer gap is canopy_offset_m everywhere).
+///   The folded lens is a graph over the (radius, azimuth) disk, so it cannot interpenetrate;
+///   its edges are shortened (compression, taken up as slack by the wrinkling model), never
+///   noticeably stretched.
+
+#include <string>
+#include <vector>
+
+#include "inflatable_deployment/core/scenario.hpp"
+#include "inflatable_deployment/core/types.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace geometry {
+
+/// Fold-construction constants (parameters with defaults, not buried literals).
+struct FoldOptions {
+  double crease_gap_ratio = 0.1;      ///< layer gap of a crease ring / section radius [-]
+  int taper_rings = 3;                ///< rings over which the section curvature is tapered
+  double zfold_pitch_ratio = 3.0;     ///< z_fold stacking pitch / R1 when zfold_tilt_deg = 0 [-]
+  double lens_max_height_m = 0.45;    ///< folded lens height budget [m]
+  // IAE antenna layout (METHOD 1.5)
+  double base_circle_radius_m = 0.12; ///< tube bottoms on this circle about the base point [m]
+  double tube_tip_folded_radius_m = 1.5;  ///< folded tube tips at this distance from the axis [m]
+  double stowage_clearance_m = 0.03;  ///< vertical gaps between stowed members [m]
+};
+
+/// A straight-line placement: origin and an orthonormal frame (e3 = member axis).
+struct Placement {
+  Vec3 origin = Vec3::Zero();
+  Vec3 e1 = Vec3::UnitX();
+  Vec3 e2 = Vec3::UnitY();
+  Vec3 e3 = Vec3::UnitZ();
+  /// Frame with e3 along `axis` and e1 the projection of `reference` (x, or y if nearly parallel).
+  static Placement fromAxis(const Vec3& origin, const Vec3& axis);
+  Vec3 toGlobal(const Vec3& local) const { return origin + local.x() * e1 + local.y() * e2 + local.z() * e3; }
+  Vec3 dirToGlobal(const Vec3& local) const { return local.x() * e1 + local.y() * e2 + local.z() * e3; }
+};
+
+/// A virtual cap of one member (local ring index, compartments local to the member).
+struct LocalCap {
+  int ring = 0;                    ///< index into MemberGeometry::rings
+  bool reversed = false;           ///< ring order reversed (normal along -axis)
+  int inside = -1;                 ///< member-local compartment the normal points out of
+  int outside = -1;                ///< member-local compartment the normal points into
+};
+
+/// A fold line of one member (member-local indices).
+struct LocalHinge {
+  int ring = 0;
+  int ring_a = 0;
+  int ring_b = 0;
+  int compartment_a = 0;
+  int compartment_b = 0;
+  double included_angle_deg = 180.0;
+};
+
+/// One member's mesh in member-local node numbering (0 .. num_nodes-1), global coordinates.
+struct MemberGeometry {
+  Positions unstressed;               ///< [m] 3 x n
+  Positions folded;                   ///< [m] 3 x n
+  Triangles triangles;                ///< 3 x m, outward CCW
+  std::vector<int> triangle_compartment;  ///< (m) member-local compartment
+  int num_compartments = 1;
+  std::vector<double> compartment_volume_m3;  ///< analytic design volume per compartment
+  std::vector<IndexList> rings;       ///< local node rings (see MemberMesh::rings)
+  std::vector<LocalCap> caps;
+  std::vector<LocalHinge> hinges;
+  /// Nodes of each compartment's segment (tube / torus), used for Hinge::nodes_a/b.
+  std::vector<IndexList> segment_nodes;
+};
+
+/// Mesh resolution after refinement.
+int tubeRingCount(const MemberParams& member);       ///< (rings-1) r + 1
+int ringNodeCount(const MemberParams& member);       ///< nodes_per_ring r
+int torusSectionCount(const MemberParams& member);   ///< rings r
+int lensRingCount(const MemberParams& member);       ///< rings r (per surface, rim included)
+
+/// Effective R2 of Eq 1 (flattened_arc_radius_m or 4 R1).
+double flattenedArcRadius(const MemberParams& member);
+
+/// Unstressed tube mesh at `placement` with folded = unstressed (no fold applied yet).
+MemberGeometry tubeUnstressed(const MemberParams& member, const Placement& placement);
+
+/// Folded tube along an axis polyline: vertices[0] = base centre, vertices[k] = fold points,
+/// vertices.back() = tip centre (k+1 points for k = segments), fold axis `width_dir` (global,
+/// perpendicular to every segment). The base ring keeps its unstressed position.
+void foldTube(const MemberParams& member, const FoldOptions& options, const std::vector<Vec3>& vertices,
+              const Vec3& width_dir, MemberGeometry& geometry);
+
+/// Polyline of the standalone tube fold (fold_in_half / z_fold) in member-local coordinates.
+std::vector<Vec3> tubeFoldPolylineLocal(const MemberParams& member, const FoldOptions& options);
+
+/// Unstressed torus about `placement` (centre origin, normal e3); folded = unstressed.
+MemberGeometry torusUnstressed(const MemberParams& member, const Placement& placement);
+
+/// Folded torus: Eqs 2-6 polygon about `placement` (vertex 0 at azimuth of e1, low),
+/// its centre raised by `centre_offset` along e3.
+void foldTorus(const MemberParams& member, const FoldOptions& options, const Placement& placement,
+               double centre_offset_m, MemberGeometry& geometry);
+
+/// Unstressed lens: rim centre at placement origin, reflector vertex along +e3.
+MemberGeometry lensUnstressed(const MemberParams& member, const Placement& placement);
+
+/// Folded lens (construction in the file doc) with rim centre at `placement`.
+void foldLens(const MemberParams& member, const FoldOptions& options, const Placement& placement,
+              MemberGeometry& geometry);
+
+/// Builds one member standalone at its base_position_m / axis, folded by its own FoldParams.
+MemberGeometry buildStandaloneMember(const MemberParams& member, const FoldOptions& options);
+
+}  // namespace geometry
+}  // namespace core
+}  // namespace inflatable_deployment

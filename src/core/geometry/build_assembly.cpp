@@ -1,0 +1,289 @@
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/geometry/fold_primitives.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+
+namespace {
+
+using geometry::FoldOptions;
+using geometry::MemberGeometry;
+using geometry::Placement;
+
+int materialIndex(const Assembly& assembly, const MemberParams& m) {
+  for (size_t i = 0; i < assembly.materials.size(); ++i) {
+    if (assembly.materials[i].name == m.material) return static_cast<int>(i);
+  }
+  if (m.material.empty() && assembly.materials.size() == 1) return 0;
+  throw ConfigError(m.name + ".material", m.material, "a key of materials");
+}
+
+/// Appends one member's geometry to the global arrays; returns the member index.
+int appendMember(Assembly& as, const MemberParams& m, const MemberGeometry& g) {
+  const int node0 = as.numNodes();
+  const int tri0 = as.numTriangles();
+  const int comp0 = static_cast<int>(as.compartments.size());
+  const int member = static_cast<int>(as.members.size());
+  const int n = static_cast<int>(g.unstressed.cols());
+  const int nt = static_cast<int>(g.triangles.cols());
+  as.unstressed.conservativeResize(3, node0 + n);
+  as.folded.conservativeResize(3, node0 + n);
+  as.unstressed.rightCols(n) = g.unstressed;
+  as.folded.rightCols(n) = g.folded;
+  as.triangles.conservativeResize(3, tri0 + nt);
+  as.triangles.rightCols(nt) = g.triangles.array() + node0;
+  as.triangle_member.conservativeResize(tri0 + nt);
+  as.triangle_compartment.conservativeResize(tri0 + nt);
+  MemberMesh mm;
+  mm.name = m.name;
+  mm.type = m.type;
+  mm.first_node = node0;
+  mm.num_nodes = n;
+  mm.first_triangle = tri0;
+  mm.num_triangles = nt;
+  mm.material = materialIndex(as, m);
+  mm.section_radius_m = m.type == MemberType::Lens ? 0.0 : m.section_radius_m;
+  for (const auto& ring : g.rings) {
+    IndexList r;
+    for (int id : ring) r.push_back(id + node0);
+    mm.rings.push_back(r);
+  }
+  // Compartments, named per assembly.hpp.
+  for (int c = 0; c < g.num_compartments; ++c) {
+    Compartment comp;
+    comp.name = m.type == MemberType::Lens ? m.name : m.name + "_" + std::to_string(c);
+    comp.member = member;
+    comp.design_volume_m3 = g.compartment_volume_m3[static_cast<size_t>(c)];
+    comp.section_area_m2 = m.type == MemberType::Lens ? 0.0 : kPi * m.section_radius_m * m.section_radius_m;
+    as.compartments.push_back(comp);
+    mm.compartments.push_back(comp0 + c);
+  }
+  for (int t = 0; t < nt; ++t) {
+    const int c = g.triangle_compartment[static_cast<size_t>(t)];
+    as.triangle_member(tri0 + t) = member;
+    as.triangle_compartment(tri0 + t) = comp0 + c;
+    as.compartments[static_cast<size_t>(comp0 + c)].triangles.push_back(tri0 + t);
+  }
+  for (const auto& lc : g.caps) {
+    Cap cap;
+    cap.ring = mm.rings[static_cast<size_t>(lc.ring)];
+    if (lc.reversed) std::reverse(cap.ring.begin(), cap.ring.end());
+    cap.inside = lc.inside < 0 ? -1 : comp0 + lc.inside;
+    cap.outside = lc.outside < 0 ? -1 : comp0 + lc.outside;
+    const int cap_index = static_cast<int>(as.caps.size());
+    as.caps.push_back(cap);
+    if (cap.inside >= 0) as.compartments[static_cast<size_t>(cap.inside)].caps.emplace_back(cap_index, +1);
+    if (cap.outside >= 0) as.compartments[static_cast<size_t>(cap.outside)].caps.emplace_back(cap_index, -1);
+  }
+  for (size_t h = 0; h < g.hinges.size(); ++h) {
+    const auto& lh = g.hinges[h];
+    Hinge hinge;
+    const int index = m.type == MemberType::Torus ? lh.compartment_b : static_cast<int>(h);
+    hinge.name = m.name + "_hinge_" + std::to_string(index);
+    hinge.member = member;
+    hinge.ring = mm.rings[static_cast<size_t>(lh.ring)];
+    hinge.ring_a = mm.rings[static_cast<size_t>(lh.ring_a)];
+    hinge.ring_b = mm.rings[static_cast<size_t>(lh.ring_b)];
+    auto without_ring = [&](const IndexList& nodes) {
+      IndexList out;
+      for (int id : nodes) {
+        const int gid = id + node0;
+        if (std::find(hinge.ring.begin(), hinge.ring.end(), gid) == hinge.ring.end()) out.push_back(gid);
+      }
+      return out;
+    };
+    hinge.nodes_a = without_ring(g.segment_nodes[static_cast<size_t>(lh.compartment_a)]);
+    hinge.nodes_b = without_ring(g.segment_nodes[static_cast<size_t>(lh.compartment_b)]);
+    hinge.compartment_a = comp0 + lh.compartment_a;
+    hinge.compartment_b = comp0 + lh.compartment_b;
+    hinge.section_radius_m = m.section_radius_m;
+    hinge.initial_included_angle_deg = lh.included_angle_deg;
+    as.hinges.push_back(hinge);
+  }
+  as.members.push_back(mm);
+  return member;
+}
+
+/// Nearest node of `member` to point x in the unstressed configuration.
+int nearestNode(const Assembly& as, int member, const Vec3& x) {
+  const MemberMesh& mm = as.members[static_cast<size_t>(member)];
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int i = mm.first_node; i < mm.first_node + mm.num_nodes; ++i) {
+    const double d = (as.unstressed.col(i) - x).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+void attachRigidBodies(const Scenario& sc, Assembly& as) {
+  for (const auto& rb : sc.rigid_bodies) {
+    const int member = as.memberIndex(rb.member);
+    if (member < 0) throw ConfigError("rigid_bodies." + rb.name + ".member", rb.member, "a member name");
+    const MemberMesh& mm = as.members[static_cast<size_t>(member)];
+    RigidBodyAttachment body;
+    body.name = rb.name;
+    if (rb.attach == "tip_ring") {
+      body.nodes = mm.rings.back();
+    } else if (rb.attach == "base_ring") {
+      body.nodes = mm.rings.front();
+    } else {
+      throw ConfigError("rigid_bodies." + rb.name + ".attach", rb.attach, "tip_ring or base_ring");
+    }
+    body.mass_kg = rb.mass_kg;
+    body.radius_m = rb.radius_m;
+    body.height_m = rb.height_m;
+    as.rigid_bodies.push_back(body);
+  }
+}
+
+void buildStandalone(const Scenario& sc, const FoldOptions& o, Assembly& as) {
+  for (const auto& m : sc.members) {
+    const int member = appendMember(as, m, geometry::buildStandaloneMember(m, o));
+    if (m.type == MemberType::Tube && m.fix_base) {
+      for (int id : as.members[static_cast<size_t>(member)].rings.front()) as.fixed_nodes.push_back(id);
+    }
+  }
+}
+
+void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
+  std::vector<const MemberParams*> tubes;
+  const MemberParams* torus = nullptr;
+  const MemberParams* lens = nullptr;
+  int num_tori = 0, num_lenses = 0;
+  for (const auto& m : sc.members) {
+    if (m.type == MemberType::Tube) tubes.push_back(&m);
+    if (m.type == MemberType::Torus) torus = &m, ++num_tori;
+    if (m.type == MemberType::Lens) lens = &m, ++num_lenses;
+  }
+  if (tubes.size() != 3 || num_tori != 1 || num_lenses != 1) {
+    throw ConfigError("members", toText(sc.members.size()) + " members",
+                      "exactly 3 tubes, 1 torus and 1 lens for assembly iae_antenna");
+  }
+  const double big_r = torus->axis_radius_m;
+  const double rb = o.base_circle_radius_m;
+  // Unstressed layout: torus plane at z_t from the tube length.
+  const double l_tube = tubes[0]->length_m;
+  if (!(l_tube > big_r - rb)) throw ConfigError(tubes[0]->name + ".length_m", toText(l_tube), "longer than the torus axis radius");
+  const double z_t = std::sqrt(l_tube * l_tube - (big_r - rb) * (big_r - rb));
+  const Placement up = Placement::fromAxis(Vec3(0.0, 0.0, z_t), Vec3::UnitZ());
+  MemberGeometry g_torus = geometry::torusUnstressed(*torus, up);
+  MemberGeometry g_lens = geometry::lensUnstressed(*lens, up);
+
+  // Folded tubes: radial-plane Z-folds from the base circle out to r_tip.
+  std::vector<MemberGeometry> g_tubes;
+  double tube_top = 0.0, tube_bottom = 0.0;
+  for (size_t i = 0; i < 3; ++i) {
+    const MemberParams& m = *tubes[i];
+    if (std::abs(m.length_m - l_tube) > 1e-9) throw ConfigError(m.name + ".length_m", toText(m.length_m), "the same length for all tubes");
+    const double phi = 2.0 * kPi * static_cast<double>(i) / 3.0;
+    const Vec3 er(std::cos(phi), std::sin(phi), 0.0), ephi(-std::sin(phi), std::cos(phi), 0.0);
+    const Vec3 base = rb * er;
+    const Vec3 top = big_r * er + z_t * Vec3::UnitZ();
+    Placement p;
+    p.origin = base;
+    p.e3 = (top - base).normalized();
+    p.e1 = ephi;
+    p.e2 = p.e3.cross(p.e1);
+    MemberGeometry g = geometry::tubeUnstressed(m, p);
+    const int k = m.fold.pattern == FoldPattern::ZFold ? m.fold.segments : 1;
+    if (k > 1) {
+      const double ls = m.length_m / k;
+      const double d = (o.tube_tip_folded_radius_m - rb) / k;
+      const double h = std::sqrt(std::max(0.0, ls * ls - d * d));
+      std::vector<Vec3> v;
+      for (int s = 0; s <= k; ++s) v.push_back(base + s * d * er + ((s % 2 == 1) ? h : 0.0) * Vec3::UnitZ());
+      geometry::foldTube(m, o, v, ephi, g);
+    }
+    tube_top = std::max(tube_top, g.folded.row(2).maxCoeff());
+    tube_bottom = std::min(tube_bottom, g.folded.row(2).minCoeff());
+    g_tubes.push_back(g);
+  }
+  // Folded torus around the tubes, lens above them.
+  if (torus->fold.pattern == FoldPattern::Zigzag) {
+    const double half_height = 0.5 * geometry::ZigzagPolygon{big_r, torus->fold.sides, torus->fold.folded_axis_radius_m, true}.height();
+    double tips_top = 0.0;
+    for (const auto& g : g_tubes) {
+      for (int id : g.rings.back()) tips_top = std::max(tips_top, g.folded(2, id));
+    }
+    const double crease_half = 0.5 * o.crease_gap_ratio * torus->section_radius_m;
+    const double centre_z = tips_top + o.stowage_clearance_m + crease_half + half_height;
+    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), centre_z, g_torus);
+  }
+  if (lens->fold.pattern == FoldPattern::LensFold) {
+    geometry::foldLens(*lens, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), g_lens);
+    const double lift = tube_top + o.stowage_clearance_m - g_lens.folded.row(2).minCoeff();
+    g_lens.folded.row(2).array() += lift;
+  }
+  // Append in scenario order.
+  std::map<const MemberParams*, int> index;
+  size_t tube_counter = 0;
+  for (const auto& m : sc.members) {
+    if (m.type == MemberType::Tube) index[&m] = appendMember(as, m, g_tubes[tube_counter++]);
+    if (m.type == MemberType::Torus) index[&m] = appendMember(as, m, g_torus);
+    if (m.type == MemberType::Lens) index[&m] = appendMember(as, m, g_lens);
+  }
+  const int torus_member = index[torus];
+  // Joints: fixed round bases, tube-top ties to the torus, joint frames.
+  for (const MemberParams* t : tubes) {
+    const MemberMesh& mm = as.members[static_cast<size_t>(index[t])];
+    for (int id : mm.rings.front()) as.fixed_nodes.push_back(id);
+    const std::string joint = t->name + "_torus";
+    for (int id : mm.rings.back()) {
+      const int other = nearestNode(as, torus_member, as.unstressed.col(id));
+      as.ties.push_back(Tie{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), joint});
+    }
+    as.joints.push_back(JointFrame{t->name + "_base", mm.rings.front(), mm.rings[1]});
+    as.joints.push_back(JointFrame{joint, mm.rings.back(), mm.rings[mm.rings.size() - 2]});
+  }
+  // Cables: reflector rim to the nearest torus node.
+  const MemberMesh& lm = as.members[static_cast<size_t>(index[lens])];
+  const IndexList& rim = lm.rings[static_cast<size_t>(geometry::lensRingCount(*lens))];
+  const double area = 0.25 * kPi * sc.cable_material.diameter_m * sc.cable_material.diameter_m;
+  for (int id : rim) {
+    const int other = nearestNode(as, torus_member, as.unstressed.col(id));
+    as.cables.push_back(CableElement{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), area,
+                                     sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
+  }
+  (void)tube_bottom;
+}
+
+}  // namespace
+
+Assembly buildAssembly(const Scenario& scenario) { return buildAssembly(scenario, geometry::FoldOptions{}); }
+
+Assembly buildAssembly(const Scenario& sc, const geometry::FoldOptions& o) {
+  Assembly as;
+  as.name = sc.name;
+  as.unstressed.resize(3, 0);
+  as.folded.resize(3, 0);
+  as.triangles.resize(3, 0);
+  as.triangle_member.resize(0);
+  as.triangle_compartment.resize(0);
+  for (const auto& kv : sc.materials) {
+    MembraneMaterial mat = kv.second;
+    mat.name = kv.first;
+    as.materials.push_back(mat);
+  }
+  if (as.materials.empty()) throw ConfigError("materials", "{}", "at least one membrane material");
+  if (sc.assembly == AssemblyLayout::IaeAntenna) {
+    buildIae(sc, o, as);
+  } else {
+    buildStandalone(sc, o, as);
+  }
+  attachRigidBodies(sc, as);
+  return as;
+}
+
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,494 @@
+#include "inflatable_deployment/core/geometry/fold_models.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/geometry/fold_primitives.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace geometry {
+
+namespace {
+
+int foldSegments(const MemberParams& m) {
+  if (m.fold.pattern == FoldPattern::FoldInHalf) return 2;
+  if (m.fold.pattern == FoldPattern::ZFold) return m.fold.segments;
+  return 1;
+}
+
+void requirePositive(const std::string& key, double value) {
+  if (!(value > 0.0)) throw ConfigError(key, toText(value), "a positive value");
+}
+
+/// Angle between (a - v) and (b - v) [deg].
+double includedAngleDeg(const Vec3& a, const Vec3& v, const Vec3& b) {
+  const Vec3 p = (a - v).normalized();
+  const Vec3 q = (b - v).normalized();
+  return radToDeg(std::acos(std::max(-1.0, std::min(1.0, p.dot(q)))));
+}
+
+/// Section curvature of ring `i` from the distance to the nearest special ring (linear taper).
+double taperedCurvature(double special_curvature, double flat_curvature, int distance, int taper) {
+  const double w = std::min(1.0, static_cast<double>(distance) / std::max(1, taper));
+  return special_curvature + (flat_curvature - special_curvature) * w;
+}
+
+/// Places a ring of section coordinates at `centre` with tangent `tangent` and width `width`.
+void placeRing(const Eigen::Matrix2Xd& section, const Vec3& centre, const Vec3& tangent, const Vec3& width,
+               const IndexList& ring, Positions& x) {
+  const Vec3 t = tangent.normalized();
+  const Vec3 w = (width - width.dot(t) * t).normalized();
+  const Vec3 n = t.cross(w);
+  for (size_t j = 0; j < ring.size(); ++j) {
+    x.col(ring[j]) = centre + section(0, static_cast<int>(j)) * w + section(1, static_cast<int>(j)) * n;
+  }
+}
+
+/// Tangent of a crease between incoming and outgoing directions (bisector of the axis).
+Vec3 creaseTangent(const Vec3& u_in, const Vec3& u_out, const Vec3& width) {
+  const Vec3 s = u_in + u_out;
+  if (s.norm() > 1e-9) return s.normalized();
+  return width.cross(u_in).normalized();
+}
+
+}  // namespace
+
+Placement Placement::fromAxis(const Vec3& origin, const Vec3& axis) {
+  Placement p;
+  p.origin = origin;
+  if (!(axis.norm() > 0.0)) throw ConfigError("axis", "0 0 0", "a non-zero direction");
+  p.e3 = axis.normalized();
+  const Vec3 ref = std::abs(p.e3.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  p.e1 = (ref - ref.dot(p.e3) * p.e3).normalized();
+  p.e2 = p.e3.cross(p.e1);
+  return p;
+}
+
+int tubeRingCount(const MemberParams& m) { return (m.rings - 1) * m.refinement + 1; }
+int ringNodeCount(const MemberParams& m) { return m.nodes_per_ring * m.refinement; }
+int torusSectionCount(const MemberParams& m) { return m.rings * m.refinement; }
+int lensRingCount(const MemberParams& m) { return m.rings * m.refinement; }
+
+double flattenedArcRadius(const MemberParams& m) {
+  return m.fold.flattened_arc_radius_m > 0.0 ? m.fold.flattened_arc_radius_m : 4.0 * m.section_radius_m;
+}
+
+// ------------------------------------------------------------------------------------------
+// Tube
+MemberGeometry tubeUnstressed(const MemberParams& m, const Placement& p) {
+  requirePositive(m.name + ".length_m", m.length_m);
+  requirePositive(m.name + ".section_radius_m", m.section_radius_m);
+  if (m.rings < 2) throw ConfigError(m.name + ".rings", toText(m.rings), ">= 2");
+  if (m.nodes_per_ring < 3) throw ConfigError(m.name + ".nodes_per_ring", toText(m.nodes_per_ring), ">= 3");
+  if (m.refinement < 1) throw ConfigError(m.name + ".refinement", toText(m.refinement), ">= 1");
+  const int nr = tubeRingCount(m);
+  const int nc = ringNodeCount(m);
+  const int k = foldSegments(m);
+  if (k < 1 || (nr - 1) % k != 0) {
+    throw ConfigError(m.name + ".fold.segments", toText(k),
+                      "a divisor of (rings-1) x refinement = " + toText(nr - 1) + " (fold lines on mesh rings)");
+  }
+  const int per = (nr - 1) / k;
+  MemberGeometry g;
+  g.unstressed.resize(3, nr * nc);
+  g.rings.assign(static_cast<size_t>(nr), IndexList(static_cast<size_t>(nc)));
+  // Rings base -> tip, nodes counter-clockwise about the axis.
+  for (int i = 0; i < nr; ++i) {
+    const double z = m.length_m * i / (nr - 1);
+    for (int j = 0; j < nc; ++j) {
+      const double phi = 2.0 * kPi * j / nc;
+      const int id = i * nc + j;
+      g.rings[static_cast<size_t>(i)][static_cast<size_t>(j)] = id;
+      g.unstressed.col(id) =
+          p.toGlobal(Vec3(m.section_radius_m * std::cos(phi), m.section_radius_m * std::sin(phi), z));
+    }
+  }
+  // Two triangles per quad, outward (counter-clockwise seen from outside).
+  g.triangles.resize(3, 2 * nc * (nr - 1));
+  g.triangle_compartment.resize(static_cast<size_t>(2 * nc * (nr - 1)));
+  int t = 0;
+  for (int i = 0; i + 1 < nr; ++i) {
+    for (int j = 0; j < nc; ++j) {
+      const int a = i * nc + j, b = i * nc + (j + 1) % nc, c = (i + 1) * nc + (j + 1) % nc, d = (i + 1) * nc + j;
+      g.triangles.col(t) << a, b, c;
+      g.triangle_compartment[static_cast<size_t>(t++)] = i / per;
+      g.triangles.col(t) << a, c, d;
+      g.triangle_compartment[static_cast<size_t>(t++)] = i / per;
+    }
+  }
+  g.num_compartments = k;
+  const double volume = kPi * m.section_radius_m * m.section_radius_m * m.length_m / k;
+  g.compartment_volume_m3.assign(static_cast<size_t>(k), volume);
+  // Caps: base (reversed: normal -axis, out of compartment 0), each fold ring, tip.
+  g.caps.push_back(LocalCap{0, true, 0, -1});
+  for (int s = 0; s + 1 < k; ++s) g.caps.push_back(LocalCap{(s + 1) * per, false, s, s + 1});
+  g.caps.push_back(LocalCap{nr - 1, false, k - 1, -1});
+  for (int s = 0; s < k; ++s) {
+    IndexList nodes;
+    for (int i = s * per; i <= (s + 1) * per; ++i) {
+      for (int id : g.rings[static_cast<size_t>(i)]) nodes.push_back(id);
+    }
+    g.segment_nodes.push_back(nodes);
+  }
+  for (int s = 0; s + 1 < k; ++s) {
+    g.hinges.push_back(LocalHinge{(s + 1) * per, s * per, (s + 2) * per, s, s + 1, 180.0});
+  }
+  g.folded = g.unstressed;
+  return g;
+}
+
+std::vector<Vec3> tubeFoldPolylineLocal(const MemberParams& m, const FoldOptions& o) {
+  const int k = foldSegments(m);
+  const double ls = m.length_m / k;
+  std::vector<Vec3> v{Vec3::Zero(), Vec3(0.0, 0.0, ls)};
+  if (m.fold.pattern == FoldPattern::FoldInHalf) {
+    const double included = m.fold.included_angle_deg;
+    if (!(included > 0.0 && included <= 180.0)) {
+      throw ConfigError(m.name + ".fold.included_angle_deg", toText(included), "a value in (0, 180]");
+    }
+    const double beta = degToRad(180.0 - included);  // deflection, rotation about e1
+    v.push_back(v[1] + ls * Vec3(0.0, -std::sin(beta), std::cos(beta)));
+    return v;
+  }
+  if (m.fold.pattern != FoldPattern::ZFold) return {Vec3::Zero(), Vec3(0.0, 0.0, m.length_m)};
+  const double gamma = m.fold.zfold_tilt_deg > 0.0
+                           ? degToRad(m.fold.zfold_tilt_deg)
+                           : std::asin(std::min(1.0, o.zfold_pitch_ratio * m.section_radius_m / ls));
+  for (int s = 1; s < k; ++s) {
+    const double dir = (s % 2 == 1) ? -1.0 : 1.0;
+    v.push_back(v.back() + ls * Vec3(0.0, -std::sin(gamma), dir * std::cos(gamma)));
+  }
+  return v;
+}
+
+void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec3>& v, const Vec3& width_dir,
+              MemberGeometry& g) {
+  const int nr = tubeRingCount(m);
+  const int nc = ringNodeCount(m);
+  const int k = static_cast<int>(v.size()) - 1;
+  if (k < 1 || (nr - 1) % k != 0) throw ConfigError(m.name + ".fold.segments", toText(k), "a divisor of rings-1");
+  const int per = (nr - 1) / k;
+  const double r1 = m.section_radius_m;
+  const double kappa_round = 1.0 / r1;
+  const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), r1);
+  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(r1, nc, 0.5 * o.crease_gap_ratio * r1));
+  const int taper = std::max(1, std::min(o.taper_rings, per / 2));
+  std::vector<Vec3> u(static_cast<size_t>(k));
+  for (int s = 0; s < k; ++s) u[static_cast<size_t>(s)] = (v[static_cast<size_t>(s + 1)] - v[static_cast<size_t>(s)]).normalized();
+  for (int i = 1; i < nr; ++i) {
+    const int s = std::min(i / per, k - 1);
+    const int q = i - s * per;
+    const Vec3 centre = v[static_cast<size_t>(s)] + (static_cast<double>(q) / per) * (v[static_cast<size_t>(s + 1)] - v[static_cast<size_t>(s)]);
+    // Nearest special ring: round ends, creases at interior vertices.
+    const int d_round = std::min(i, nr - 1 - i);
+    int d_crease = nr;
+    for (int c = 1; c < k; ++c) d_crease = std::min(d_crease, std::abs(i - c * per));
+    const double kappa = (d_crease <= d_round) ? taperedCurvature(kappa_crease, kappa_flat, d_crease, taper)
+                                               : taperedCurvature(kappa_round, kappa_flat, d_round, taper);
+    Vec3 tangent = u[static_cast<size_t>(s)];
+    if (q == 0 && s > 0) tangent = creaseTangent(u[static_cast<size_t>(s - 1)], u[static_cast<size_t>(s)], width_dir);
+    if (i == nr - 1) tangent = u[static_cast<size_t>(k - 1)];
+    placeRing(flattenedRing(r1, nc, kappa), centre, tangent, width_dir, g.rings[static_cast<size_t>(i)], g.folded);
+  }
+  for (auto& h : g.hinges) {
+    const int c = h.ring / per;
+    h.included_angle_deg = includedAngleDeg(v[static_cast<size_t>(c - 1)], v[static_cast<size_t>(c)], v[static_cast<size_t>(c + 1)]);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Torus
+MemberGeometry torusUnstressed(const MemberParams& m, const Placement& p) {
+  requirePositive(m.name + ".axis_radius_m", m.axis_radius_m);
+  requirePositive(m.name + ".section_radius_m", m.section_radius_m);
+  if (m.section_radius_m >= m.axis_radius_m) {
+    throw ConfigError(m.name + ".section_radius_m", toText(m.section_radius_m), "less than axis_radius_m");
+  }
+  if (m.refinement < 1) throw ConfigError(m.name + ".refinement", toText(m.refinement), ">= 1");
+  const int ns = torusSectionCount(m);
+  const int nn = ringNodeCount(m);
+  if (ns < 3 || nn < 3) throw ConfigError(m.name + ".rings", toText(m.rings), "sections >= 3 and nodes >= 3");
+  const bool folded = m.fold.pattern == FoldPattern::Zigzag;
+  const int k = folded ? m.fold.sides : 1;
+  if (folded && (k < 4 || k % 2 != 0 || ns % k != 0)) {
+    throw ConfigError(m.name + ".fold.sides", toText(k),
+                      "an even number >= 4 dividing the section count " + toText(ns));
+  }
+  const int per = ns / k;
+  MemberGeometry g;
+  g.unstressed.resize(3, ns * nn);
+  g.rings.assign(static_cast<size_t>(ns), IndexList(static_cast<size_t>(nn)));
+  for (int i = 0; i < ns; ++i) {
+    const double phi = 2.0 * kPi * i / ns;
+    const Vec3 er = std::cos(phi) * p.e1 + std::sin(phi) * p.e2;
+    const Vec3 centre = p.origin + m.axis_radius_m * er;
+    for (int j = 0; j < nn; ++j) {
+      const double psi = 2.0 * kPi * j / nn;
+      const int id = i * nn + j;
+      g.rings[static_cast<size_t>(i)][static_cast<size_t>(j)] = id;
+      g.unstressed.col(id) = centre + m.section_radius_m * (std::cos(psi) * er - std::sin(psi) * p.e3);
+    }
+  }
+  g.triangles.resize(3, 2 * nn * ns);
+  g.triangle_compartment.resize(static_cast<size_t>(2 * nn * ns));
+  int t = 0;
+  for (int i = 0; i < ns; ++i) {
+    const int i1 = (i + 1) % ns;
+    for (int j = 0; j < nn; ++j) {
+      const int j1 = (j + 1) % nn;
+      const int a = i * nn + j, b = i * nn + j1, c = i1 * nn + j1, d = i1 * nn + j;
+      g.triangles.col(t) << a, b, c;
+      g.triangle_compartment[static_cast<size_t>(t++)] = i / per;
+      g.triangles.col(t) << a, c, d;
+      g.triangle_compartment[static_cast<size_t>(t++)] = i / per;
+    }
+  }
+  g.num_compartments = k;
+  const double volume = 2.0 * kPi * kPi * m.axis_radius_m * m.section_radius_m * m.section_radius_m / k;
+  g.compartment_volume_m3.assign(static_cast<size_t>(k), volume);
+  if (k > 1) {
+    for (int s = 0; s < k; ++s) {
+      // Cap at fold point s: normal +e_phi, out of side s-1, into side s.
+      g.caps.push_back(LocalCap{s * per, false, (s + k - 1) % k, s});
+      g.hinges.push_back(LocalHinge{s * per, ((s + k - 1) % k) * per, ((s + 1) % k) * per, (s + k - 1) % k, s, 180.0});
+    }
+  }
+  for (int s = 0; s < k; ++s) {
+    IndexList nodes;
+    for (int i = s * per; i <= (s + 1) * per; ++i) {
+      for (int id : g.rings[static_cast<size_t>(i % ns)]) nodes.push_back(id);
+    }
+    g.segment_nodes.push_back(nodes);
+  }
+  g.folded = g.unstressed;
+  return g;
+}
+
+void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, double centre_offset_m,
+               MemberGeometry& g) {
+  const int ns = torusSectionCount(m);
+  const int nn = ringNodeCount(m);
+  const int k = m.fold.sides;
+  const double r = m.fold.folded_axis_radius_m;
+  if (!(r > 0.0 && r <= m.axis_radius_m)) {
+    throw ConfigError(m.name + ".fold.folded_axis_radius_m", toText(r), "a value in (0, axis_radius_m]");
+  }
+  const int per = ns / k;
+  ZigzagPolygon poly{m.axis_radius_m, k, r, true};
+  std::vector<Vec3> v = poly.vertices();
+  for (auto& q : v) q = p.origin + q.x() * p.e1 + q.y() * p.e2 + (q.z() + centre_offset_m) * p.e3;
+  const double rs = m.section_radius_m;
+  const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), rs);
+  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(rs, nn, 0.5 * o.crease_gap_ratio * rs));
+  const int taper = std::max(1, std::min(o.taper_rings, per / 2));
+  auto radial = [&](double phi) { return Vec3(std::cos(phi) * p.e1 + std::sin(phi) * p.e2); };
+  for (int i = 0; i < ns; ++i) {
+    const int s = i / per;
+    const int q = i % per;
+    const Vec3& a = v[static_cast<size_t>(s)];
+    const Vec3& b = v[static_cast<size_t>((s + 1) % k)];
+    const Vec3 u = (b - a).normalized();
+    const Vec3 centre = a + (static_cast<double>(q) / per) * (b - a);
+    Vec3 tangent = u;
+    Vec3 width = radial(2.0 * kPi * (s + 0.5) / k);
+    if (q == 0) {
+      const Vec3& prev = v[static_cast<size_t>((s + k - 1) % k)];
+      tangent = creaseTangent((a - prev).normalized(), u, radial(2.0 * kPi * s / k));
+      width = radial(2.0 * kPi * s / k);
+    }
+    const int dist = std::min(q, per - q);
+    const double kappa = taperedCurvature(kappa_crease, kappa_flat, dist, taper);
+    placeRing(flattenedRing(rs, nn, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded);
+  }
+  for (auto& h : g.hinges) {
+    const int s = h.ring / per;
+    h.included_angle_deg = includedAngleDeg(v[static_cast<size_t>((s + k - 1) % k)], v[static_cast<size_t>(s)],
+                                            v[static_cast<size_t>((s + 1) % k)]);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Lens
+namespace {
+struct LensIndex {
+  int nr = 0;  // rings per surface (rim included)
+  int n = 0;   // nodes per ring
+  int reflector(int i, int j) const { return i == 0 ? 0 : 1 + (i - 1) * n + ((j % n) + n) % n; }
+  int canopy(int i, int j) const {
+    if (i == nr) return reflector(nr, j);
+    const int base = 1 + nr * n;
+    if (i == 0) return base + (nr - 1) * n;
+    return base + (nr - 1 - i) * n + ((j % n) + n) % n;
+  }
+  int count() const { return 2 + (2 * nr - 1) * n; }
+};
+}  // namespace
+
+MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
+  requirePositive(m.name + ".aperture_m", m.aperture_m);
+  requirePositive(m.name + ".focal_length_m", m.focal_length_m);
+  if (m.refinement < 1) throw ConfigError(m.name + ".refinement", toText(m.refinement), ">= 1");
+  LensIndex ix{lensRingCount(m), ringNodeCount(m)};
+  if (ix.nr < 1 || ix.n < 3) throw ConfigError(m.name + ".rings", toText(m.rings), ">= 1 rings of >= 3 nodes");
+  const double a = 0.5 * m.aperture_m;
+  const double f = m.focal_length_m;
+  const double depth = m.aperture_m * m.aperture_m / (16.0 * f);
+  MemberGeometry g;
+  g.unstressed.resize(3, ix.count());
+  g.unstressed.col(ix.reflector(0, 0)) = p.toGlobal(Vec3(0.0, 0.0, depth));
+  g.unstressed.col(ix.canopy(0, 0)) = p.toGlobal(Vec3(0.0, 0.0, -depth));
+  g.rings.push_back({ix.reflector(0, 0)});
+  for (int i = 1; i <= ix.nr; ++i) {
+    const double rho = a * i / ix.nr;
+    const double z = depth - rho * rho / (4.0 * f);
+    IndexList ring;
+    for (int j = 0; j < ix.n; ++j) {
+      const double phi = 2.0 * kPi * j / ix.n;
+      g.unstressed.col(ix.reflector(i, j)) = p.toGlobal(Vec3(rho * std::cos(phi), rho * std::sin(phi), z));
+      if (i < ix.nr) g.unstressed.col(ix.canopy(i, j)) = p.toGlobal(Vec3(rho * std::cos(phi), rho * std::sin(phi), -z));
+      ring.push_back(ix.reflector(i, j));
+    }
+    g.rings.push_back(ring);
+  }
+  for (int i = ix.nr - 1; i >= 1; --i) {
+    IndexList ring;
+    for (int j = 0; j < ix.n; ++j) ring.push_back(ix.canopy(i, j));
+    g.rings.push_back(ring);
+  }
+  g.rings.push_back({ix.canopy(0, 0)});
+  // Reflector: normal along +e3 (outward); canopy: reversed winding (normal -e3).
+  std::vector<Eigen::Vector3i> tris;
+  for (int j = 0; j < ix.n; ++j) tris.emplace_back(ix.reflector(0, 0), ix.reflector(1, j), ix.reflector(1, j + 1));
+  for (int i = 1; i < ix.nr; ++i) {
+    for (int j = 0; j < ix.n; ++j) {
+      tris.emplace_back(ix.reflector(i, j), ix.reflector(i + 1, j), ix.reflector(i + 1, j + 1));
+      tris.emplace_back(ix.reflector(i, j), ix.reflector(i + 1, j + 1), ix.reflector(i, j + 1));
+    }
+  }
+  for (int j = 0; j < ix.n; ++j) tris.emplace_back(ix.canopy(0, 0), ix.canopy(1, j + 1), ix.canopy(1, j));
+  for (int i = 1; i < ix.nr; ++i) {
+    for (int j = 0; j < ix.n; ++j) {
+      tris.emplace_back(ix.canopy(i, j), ix.canopy(i + 1, j + 1), ix.canopy(i + 1, j));
+      tris.emplace_back(ix.canopy(i, j), ix.canopy(i, j + 1), ix.canopy(i + 1, j + 1));
+    }
+  }
+  g.triangles.resize(3, static_cast<int>(tris.size()));
+  for (size_t t = 0; t < tris.size(); ++t) g.triangles.col(static_cast<int>(t)) = tris[t];
+  g.triangle_compartment.assign(tris.size(), 0);
+  g.num_compartments = 1;
+  g.compartment_volume_m3 = {kPi * a * a * depth};
+  IndexList all(static_cast<size_t>(ix.count()));
+  for (int i = 0; i < ix.count(); ++i) all[static_cast<size_t>(i)] = i;
+  g.segment_nodes.push_back(all);
+  g.folded = g.unstressed;
+  return g;
+}
+
+void foldLens(const MemberParams& m, const FoldOptions& o, const Placement& p, MemberGeometry& g) {
+  LensIndex ix{lensRingCount(m), ringNodeCount(m)};
+  const double fr = m.fold.fold_ratio;
+  if (!(fr > 0.0 && fr <= 1.0)) throw ConfigError(m.name + ".fold.fold_ratio", toText(fr), "a value in (0, 1]");
+  const int sides = m.fold.sides;
+  if (sides < 4 || sides % 2 != 0) throw ConfigError(m.name + ".fold.sides", toText(sides), "an even number >= 4");
+  const double offset = m.fold.canopy_offset_m;
+  requirePositive(m.name + ".fold.canopy_offset_m", offset);
+  const double a = 0.5 * m.aperture_m;
+  const double f = m.focal_length_m;
+  const double depth = m.aperture_m * m.aperture_m / (16.0 * f);
+  // Unstressed meridian (radius, height) per ring, ring 0 = apex.
+  std::vector<double> rho0(static_cast<size_t>(ix.nr + 1)), z0(static_cast<size_t>(ix.nr + 1));
+  for (int i = 0; i <= ix.nr; ++i) {
+    rho0[static_cast<size_t>(i)] = a * i / ix.nr;
+    z0[static_cast<size_t>(i)] = depth - rho0[static_cast<size_t>(i)] * rho0[static_cast<size_t>(i)] / (4.0 * f);
+  }
+  // (2) meridional fold: radii scaled by fold_ratio, vertical zigzag amplitude b returning the
+  // meridian length on average; (3) circumferential zigzag amplitude a_i keeping the chords.
+  double b = 0.0, a_max = 0.0, zeta_min = 1e300, zeta_max = -1e300;
+  std::vector<double> amp(static_cast<size_t>(ix.nr + 1));
+  for (int i = 0; i <= ix.nr; ++i) {
+    const double r0 = rho0[static_cast<size_t>(i)];
+    amp[static_cast<size_t>(i)] = std::sin(kPi / sides) * r0 * std::sqrt(std::max(0.0, 1.0 - fr * fr));
+    a_max = std::max(a_max, amp[static_cast<size_t>(i)]);
+    zeta_min = std::min(zeta_min, fr * z0[static_cast<size_t>(i)]);
+    zeta_max = std::max(zeta_max, fr * z0[static_cast<size_t>(i)]);
+    if (i < ix.nr) {
+      const double dr = rho0[static_cast<size_t>(i + 1)] - r0;
+      const double dz = z0[static_cast<size_t>(i + 1)] - z0[static_cast<size_t>(i)];
+      const double len2 = dr * dr + dz * dz;
+      b += 0.5 * std::sqrt(std::max(0.0, len2 - fr * fr * len2)) / ix.nr;
+    }
+  }
+  const double budget = o.lens_max_height_m - (zeta_max - zeta_min) - 4.0 * offset;
+  const double scale = (a_max + b) > 0.0 ? std::max(0.0, std::min(1.0, 0.5 * budget / (a_max + b))) : 0.0;
+  // Triangle wave of azimuth with period 2 sides^-1 turns, +-1 at the polygon vertices.
+  auto wave = [&](double phi) {
+    const double u = phi * sides / (2.0 * kPi);  // vertex index as a real number
+    const double frac = u - 2.0 * std::floor(u / 2.0);  // in [0, 2)
+    return frac <= 1.0 ? 1.0 - 2.0 * frac : -3.0 + 2.0 * frac;
+  };
+  auto reflectorLocal = [&](int i, double phi) {
+    const double rp = fr * rho0[static_cast<size_t>(i)];
+    const double zig = (i == 0) ? 0.0 : ((i % 2 == 0) ? b : -b);
+    const double z = fr * z0[static_cast<size_t>(i)] + scale * (amp[static_cast<size_t>(i)] * wave(phi) + zig);
+    return Vec3(rp * std::cos(phi), rp * std::sin(phi), z);
+  };
+  g.folded.col(ix.reflector(0, 0)) = p.toGlobal(reflectorLocal(0, 0.0));
+  for (int i = 1; i <= ix.nr; ++i) {
+    for (int j = 0; j < ix.n; ++j) g.folded.col(ix.reflector(i, j)) = p.toGlobal(reflectorLocal(i, 2.0 * kPi * j / ix.n));
+  }
+  // (1) nest the canopy under the folded reflector along the mitred inward normal.
+  const int num_reflector_triangles = ix.n * (2 * ix.nr - 1);
+  std::vector<Vec3> normal_sum(static_cast<size_t>(ix.count()), Vec3::Zero());
+  std::vector<std::vector<Vec3>> face_normals(static_cast<size_t>(ix.count()));
+  for (int t = 0; t < num_reflector_triangles; ++t) {
+    const Vec3 x0 = g.folded.col(g.triangles(0, t)), x1 = g.folded.col(g.triangles(1, t)), x2 = g.folded.col(g.triangles(2, t));
+    const Vec3 n = (x1 - x0).cross(x2 - x0);
+    for (int k = 0; k < 3; ++k) {
+      normal_sum[static_cast<size_t>(g.triangles(k, t))] += n;
+      face_normals[static_cast<size_t>(g.triangles(k, t))].push_back(n.normalized());
+    }
+  }
+  for (int i = 0; i < ix.nr; ++i) {
+    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) {
+      const int r = ix.reflector(i, j);
+      const Vec3 n = normal_sum[static_cast<size_t>(r)].normalized();
+      double c = 1.0;
+      for (const Vec3& fn : face_normals[static_cast<size_t>(r)]) c = std::min(c, n.dot(fn));
+      g.folded.col(ix.canopy(i, j)) = g.folded.col(r) - offset / std::max(0.25, c) * n;
+    }
+  }
+}
+
+MemberGeometry buildStandaloneMember(const MemberParams& m, const FoldOptions& o) {
+  const Placement p = Placement::fromAxis(Vec3(m.base_position_m[0], m.base_position_m[1], m.base_position_m[2]),
+                                          Vec3(m.axis[0], m.axis[1], m.axis[2]));
+  switch (m.type) {
+    case MemberType::Tube: {
+      MemberGeometry g = tubeUnstressed(m, p);
+      if (m.fold.pattern == FoldPattern::ZFold || m.fold.pattern == FoldPattern::FoldInHalf) {
+        std::vector<Vec3> v = tubeFoldPolylineLocal(m, o);
+        for (auto& q : v) q = p.toGlobal(q);
+        foldTube(m, o, v, p.e1, g);
+      }
+      return g;
+    }
+    case MemberType::Torus: {
+      MemberGeometry g = torusUnstressed(m, p);
+      if (m.fold.pattern == FoldPattern::Zigzag) foldTorus(m, o, p, 0.0, g);
+      return g;
+    }
+    case MemberType::Lens: {
+      MemberGeometry g = lensUnstressed(m, p);
+      if (m.fold.pattern == FoldPattern::LensFold) foldLens(m, o, p, g);
+      return g;
+    }
+  }
+  return MemberGeometry{};
+}
+
+}  // namespace geometry
+}  // namespace core
+}  // namespace inflatable_deployment
