@@ -291,7 +291,7 @@ TEST(ContactStartup, NamesTheFirstOffendingPair) {
       if (!nodeTriangleProximity(a.folded.col(n), a.folded.col(a.triangles(0, t)), a.folded.col(a.triangles(1, t)),
                                  a.folded.col(a.triangles(2, t)), q))
         continue;
-      if (q.insideFootprint() && std::abs(q.signed_distance) < 0.05) {
+      if (q.insideFootprint(ContactModel::kFootprintTolerance) && std::abs(q.signed_distance) < 0.05) {
         first_node = n;
         first_triangle = t;
         break;
@@ -363,11 +363,13 @@ TEST(ContactBroadPhase, FindsExactlyThePairsBruteForceFinds) {
         continue;
       if (std::abs(q.signed_distance) < c.memory_band_m && q.insideFootprint(ContactModel::kMemoryFootprintTolerance))
         brute.emplace_back(n, k);
-      if (std::abs(q.signed_distance) < c.thickness_m && q.insideFootprint()) ++active;
+      if (std::abs(q.signed_distance) < c.thickness_m && q.insideFootprint(ContactModel::kFootprintTolerance)) ++active;
     }
   EXPECT_GT(brute.size(), 100u);
   EXPECT_EQ(hashed, brute);
-  EXPECT_EQ(diagnostics.active_contacts, active);
+  // Contacts: the active pairs, less the duplicates around shared edges and vertices.
+  EXPECT_LE(diagnostics.active_contacts, active);
+  EXPECT_GT(diagnostics.active_contacts, active / 2);
   const std::vector<NodeTrianglePair> pairs = findNodeTrianglePairs(y, a.triangles, c.thickness_m, c.cell_size_m);
   EXPECT_EQ(static_cast<int>(pairs.size()), active);
 }
@@ -401,11 +403,12 @@ TEST(ContactBroadPhase, EdgeEdgePairsMatchBruteForce) {
 }
 
 TEST(ContactTerm, DeterministicForAnyThreadCountAndAllocationFreeOnceWarm) {
-  const Assembly a = twoSheets(30, 0.02, 0.03, 0.007, 0.004);
+  // 5000 nodes: above the size where the loops go parallel.
+  const Assembly a = twoSheets(50, 0.02, 0.03, 0.007, 0.004);
   const ContactModel c = givenParameters(a, 0.01, 50.0);
   Model model = makeModel(a, 1.0);
   Positions y = a.folded;
-  for (int n = 900; n < y.cols(); ++n) y(2, n) -= 0.025 + 0.002 * std::sin(0.37 * n);
+  for (int n = 2500; n < y.cols(); ++n) y(2, n) -= 0.025 + 0.002 * std::sin(0.37 * n);
   const int max_threads = omp_get_max_threads();
   std::vector<Forces> results;
   for (int threads : {1, 2, 3}) {
@@ -466,4 +469,25 @@ TEST(ContactTerm, ComputeWritesDiagnosticsIntoTheStateAndDisabledDoesNothing) {
   f.setZero();
   EXPECT_EQ(off.compute(ctx, f), 0.0);
   EXPECT_EQ(f.norm(), 0.0);
+}
+
+TEST(ContactForce, AlignedLayersGiveOneContactPerNodeOnSharedEdgesAndVertices) {
+  // Vertex above vertex: each projection lies on a vertex shared by up to 6 triangles.
+  const Assembly a = twoSheets(6, 0.1, 0.5);
+  ContactTerm term(makeModel(a, 1.0), givenParameters(a, 0.03, 100.0));
+  Positions y = a.folded;
+  y.bottomRightCorner(1, 36).array() = 0.02;
+  Forces f = Forces::Zero(3, y.cols());
+  ContactDiagnostics d;
+  const double energy = term.evaluate(y, f, d);
+  EXPECT_EQ(d.active_contacts, 72);
+  EXPECT_NEAR(energy, 72 * 0.5 * 100.0 * 0.01 * 0.01, 1e-12);
+  // Own contact + the reaction of the node below: 2 k (h* - gap) on every upper node.
+  for (int n = 36; n < 72; ++n) EXPECT_NEAR(f(2, n), 2.0 * 100.0 * 0.01, 1e-9) << "node " << n;
+  // Upper shifted by half a cell in x: projections on shared edges.
+  Positions z = y;
+  z.block(0, 36, 1, 36).array() += 0.05;
+  f.setZero();
+  term.evaluate(z, f, d);
+  EXPECT_EQ(d.active_contacts, 30 + 30);  // the 6 upper nodes beyond the lower edge see nothing
 }

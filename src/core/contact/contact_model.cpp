@@ -79,7 +79,7 @@ std::vector<NodeTrianglePair> findNodeTrianglePairs(const Positions& positions, 
       if (!nodeTriangleProximity(x, positions.col(triangles(0, t)), positions.col(triangles(1, t)),
                                  positions.col(triangles(2, t)), p))
         return;
-      if (p.insideFootprint() && std::abs(p.signed_distance) < band_m) pairs.push_back({node, t, p.signed_distance});
+      if (p.insideFootprint(ContactModel::kFootprintTolerance) && std::abs(p.signed_distance) < band_m) pairs.push_back({node, t, p.signed_distance});
     });
     std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end(),
               [](const NodeTrianglePair& a, const NodeTrianglePair& b) { return a.triangle < b.triangle; });

@@ -16,6 +16,10 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kMemoryFootprintTolerance = ContactModel::kMemoryFootprintTolerance;
+constexpr double kFootprintTolerance = ContactModel::kFootprintTolerance;
+/// Loops over fewer items than this run on one thread (a parallel region costs more than it
+/// saves on small meshes, and much more on an oversubscribed machine).
+constexpr int kParallelThreshold = 4096;
 
 /// Grows `v` to at least `size` elements with headroom; counts the growth.
 template <typename Vector>
@@ -24,6 +28,34 @@ void ensureSize(Vector& v, std::size_t size, long long& growths) {
     v.resize(size + size / 4 + 16);
     ++growths;
   }
+}
+
+/// Smallest barycentric weight of a node-triangle record (how far inside its footprint).
+double insideness(const ContactRecord& r) {
+  return std::min(-r.coefficient[1], std::min(-r.coefficient[2], -r.coefficient[3]));
+}
+
+/// True if `r` is the same contact as one of records[first, last): same side, and that
+/// triangle holds every vertex of the feature (vertex, edge or the triangle itself) that r's
+/// projection is near, i.e. the vertices with weight > kFootprintTolerance.
+bool duplicateContact(const std::vector<ContactRecord>& records, std::size_t first, std::size_t last,
+                      const ContactRecord& r) {
+  int support[3];
+  int num_support = 0;
+  for (int m = 1; m < 4; ++m) {
+    if (-r.coefficient[m] > kFootprintTolerance) support[num_support++] = r.nodes[m];
+  }
+  if (num_support == 3) return false;  // well inside: a contact of its own
+  for (std::size_t q = first; q < last; ++q) {
+    const ContactRecord& kept = records[q];
+    if (kept.normal.dot(r.normal) <= 0.0) continue;
+    bool holds_all = true;
+    for (int v = 0; v < num_support && holds_all; ++v) {
+      holds_all = kept.nodes[1] == support[v] || kept.nodes[2] == support[v] || kept.nodes[3] == support[v];
+    }
+    if (holds_all) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -72,7 +104,7 @@ int ContactTerm::previousSide(int node, int triangle) const {
 void ContactTerm::updateBoxes(const Positions& x) {
   const int num_triangles = static_cast<int>(triangles_.cols());
   const Vec3 band = Vec3::Constant(parameters_.memory_band_m);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (num_triangles >= kParallelThreshold)
   for (int t = 0; t < num_triangles; ++t) {
     const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
     box_lower_.col(t) = a.cwiseMin(b).cwiseMin(c) - band;
@@ -95,13 +127,14 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
   }
   // One contiguous node range per thread (static schedule), so the thread lists concatenated
   // in thread order are in node order.
-#pragma omp parallel
+#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
   {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
       bool crossed = false;
+      const std::size_t first_record = s.records.size();
       triangle_hash_.forEachBoxAt(x_a, [&](int t) {
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
         if (i == a || j == a || k == a) return;
@@ -113,7 +146,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         const int previous = previousSide(a, t);
         const int side = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (previous != 0 ? previous : 1));
         s.memory.push_back({a, t, static_cast<signed char>(side)});
-        if (!p.insideFootprint()) return;
+        if (!p.insideFootprint(kFootprintTolerance)) return;
         ++s.candidates;
         s.min_gap = std::min(s.min_gap, distance);
         if (previous != 0 && previous != side) crossed = true;
@@ -136,6 +169,19 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         r.mass_kg = node_mass_[a];
         s.records.push_back(r);
       });
+      // A projection near a shared edge or vertex is seen by every triangle around it: keep the
+      // one it is deepest inside (ties: lowest triangle index) of each such group. Insertion
+      // sort of the node's few records, then compaction (shrinking never allocates).
+      for (std::size_t r = first_record + 1; r < s.records.size(); ++r) {
+        for (std::size_t q = r; q > first_record && insideness(s.records[q]) > insideness(s.records[q - 1]); --q) {
+          std::swap(s.records[q], s.records[q - 1]);
+        }
+      }
+      std::size_t kept = first_record;
+      for (std::size_t r = first_record; r < s.records.size(); ++r) {
+        if (!duplicateContact(s.records, first_record, kept, s.records[r])) s.records[kept++] = s.records[r];
+      }
+      s.records.resize(kept);
       if (crossed) {
         if (s.crossing_nodes == 0) s.first_crossing_node = a;
         ++s.crossing_nodes;
@@ -149,7 +195,7 @@ void ContactTerm::edgeEdgePass(const Positions& x) {
   const double thickness = parameters_.thickness_m;
   const double stiffness = parameters_.stiffness_n_m;
   const Vec3 inflate = Vec3::Constant(thickness);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (num_edges >= kParallelThreshold)
   for (int e = 0; e < num_edges; ++e) {
     const Vec3 a = x.col(edges_(0, e)), b = x.col(edges_(1, e));
     edge_box_lower_.col(e) = a.cwiseMin(b) - inflate;
@@ -157,7 +203,7 @@ void ContactTerm::edgeEdgePass(const Positions& x) {
   }
   edge_hash_.build(edge_box_lower_, edge_box_upper_, num_edges);
   for (ThreadScratch& s : edge_scratch_) s.records.clear();
-#pragma omp parallel
+#pragma omp parallel if (num_edges >= kParallelThreshold)
   {
     ThreadScratch& s = edge_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)

@@ -9,7 +9,7 @@
 ///   kSpacingFraction = 0.5, kEdgeFraction = 0.5, where L_min is the smallest edge of the folded
 ///   mesh and s_min the smallest layer spacing of the folded configuration: the smallest |h|
 ///   (Eq 14) over node-triangle pairs (node not a vertex of the triangle, projection inside the
-///   triangle) with |h| < L_min. If no such pair exists, s_min = infinity and h* = 0.5 L_min.
+///   triangle within kFootprintTolerance) with |h| < L_min. If no such pair exists, s_min = infinity and h* = 0.5 L_min.
 ///   A derived h* below 1e-6 L_min (layers that touch) is refused with an InterpenetrationError
 ///   naming the closest pair.
 /// - Penalty stiffness k_contact [N/m]: k = E t of the stiffest membrane material (largest
@@ -64,9 +64,14 @@ struct ContactModel {
   static constexpr double kSpacingFraction = 0.5;  ///< h* <= this x smallest folded layer spacing
   static constexpr double kEdgeFraction = 0.5;     ///< h* <= this x smallest folded edge
   static constexpr double kMemoryBandFactor = 2.0; ///< pairs within this x h* keep side memory
+  /// Barycentric tolerance of "projection inside the triangle" [-] (all weights >= -this).
+  /// Without it a node facing a vertex or a crease of a bent layer can project outside every
+  /// triangle around it and slip through; the overlapping footprints this creates are merged
+  /// (one contact per node and mesh feature, see contact_term.hpp).
+  static constexpr double kFootprintTolerance = 0.1;
   /// Barycentric tolerance of the side memory's footprint, so that a node slipping across a
   /// shared edge while crossing is still caught [-].
-  static constexpr double kMemoryFootprintTolerance = 0.1;
+  static constexpr double kMemoryFootprintTolerance = 0.2;
 
   bool enabled = true;
   double thickness_m = 0.0;          ///< h* [m]
@@ -95,8 +100,8 @@ struct ContactModel {
 /// Member of a node (by Assembly::members ranges), -1 if none.
 int memberOfNode(const Assembly& assembly, int node);
 
-/// All node-triangle pairs of configuration `positions` with the projection inside the triangle,
-/// |h| < band and the node not a vertex of the triangle, ordered by node then triangle. Uses the
+/// All node-triangle pairs of configuration `positions` with the projection inside the triangle
+/// (within ContactModel::kFootprintTolerance), |h| < band and the node not a vertex of the triangle, ordered by node then triangle. Uses the
 /// spatial hash (allocates: for start-up and tests, not for the step).
 std::vector<NodeTrianglePair> findNodeTrianglePairs(const Positions& positions, const Triangles& triangles,
                                                     double band_m, double cell_size_m);

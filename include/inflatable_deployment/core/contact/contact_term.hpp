@@ -6,10 +6,14 @@
 /// memory band 2 h* (cell about one edge length, at least 2 x band); (2) narrow phase, per node A
 /// (in parallel over nodes) against every triangle IJK in A's cell that does not contain A:
 /// signed distance h = n . (x_A - x_I) and barycentric weights (w_I, w_J, w_K) of A's projection;
-/// (3) for a projection inside the triangle and |h| < h*, the penalty
+/// (3) for a projection inside the triangle (barycentric tolerance
+/// ContactModel::kFootprintTolerance) and |h| < h*, the penalty
 ///     f_A = k (h* - |h|) sign(h) n,   f_I = -w_I f_A,  f_J = -w_J f_A,  f_K = -w_K f_A
 /// (sum exactly zero: linear momentum conserved), with potential 1/2 k (h* - |h|)^2 per active
-/// pair, which compute() returns. These forces are exactly minus the gradient of that potential
+/// pair, which compute() returns. A projection near an edge or vertex shared by several
+/// triangles (within the tolerance of each) is one contact: per node, the records are taken in
+/// decreasing order of their smallest weight and a record is dropped if a kept one (same side)
+/// holds every vertex whose weight exceeds the tolerance. These forces are exactly minus the gradient of that potential
 /// (the tilt of n does not change h to first order while the projection is inside).
 /// Optional edge-edge proximity (ContactParams::edge_edge): for two edges sharing no node whose
 /// closest points are interior to both and closer than h*, the same penalty along the
