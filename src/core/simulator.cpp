@@ -229,7 +229,7 @@ bool Simulator::advance(State& state, double dt) {
   const int num_slots = static_cast<int>(slots_.size());
   {
     double* total = force_total_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 256)
     for (int i = 0; i < 3 * n; ++i) {
       double f = 0.0;
       for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
@@ -270,7 +270,7 @@ bool Simulator::advance(State& state, double dt) {
   const char* fixed = m.node_fixed.data();
   const int* body_of = m.node_rigid_body.data();
   const double dt2 = dt * dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 256)
   for (int i = 0; i < n; ++i) {
     if (fixed[i]) {
       for (int j = 0; j < 3; ++j) xn[3 * i + j] = x[3 * i + j];

@@ -17,7 +17,7 @@ double StiffnessDampingTerm::compute(StepContext& ctx, Forces& force) {
   const double* vp = ctx.state.node_velocity.data();
 
   // Per triangle: damping tensions beta K_e d(eps)/dt and corner forces
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (num_triangles > 256)
   for (int t = 0; t < num_triangles; ++t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     const double* L2 = mem.edge_rest_length_sq.data() + 3 * t;

@@ -14,7 +14,7 @@ double GravityTerm::compute(StepContext& ctx, Forces& force) {
   double* f = force.data();
   const int n = model.numNodes();
   // forces
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 256)
   for (int i = 0; i < n; ++i) {
     const double mi = fixed[i] ? 0.0 : m[i] - mp[i];
     f[3 * i] += mi * g[0];

@@ -25,7 +25,7 @@ double MembraneTerm::computeForces(const Model& model, const Positions& x, Force
   const double residual = mem.slack_residual_factor;
 
   // Pass 1: per-triangle tensions and corner forces
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (num_triangles > 256)
   for (int t = 0; t < num_triangles; ++t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     double d[3][3];  // edge vectors d_k = x_{k+1} - x_k
@@ -70,10 +70,11 @@ double MembraneTerm::computeForces(const Model& model, const Positions& x, Force
           const double cos2 = e_half_diff / e_radius;  // cos 2 phi
           const double sin2 = 0.5 * e[2] / e_radius;   // sin 2 phi
           const double E = mem.triangle_youngs_modulus(t);
-          S[0] = E * e1 * 0.5 * (1.0 + cos2);
-          S[1] = E * e1 * 0.5 * (1.0 - cos2);
-          S[2] = E * e1 * 0.5 * sin2;
-          energy = 0.5 * volume * E * e1 * e1;
+          // S = S_w + r (S_svk - S_w): uniaxial E e1 along the major strain, plus the residual
+          const double Sw[3] = {E * e1 * 0.5 * (1.0 + cos2), E * e1 * 0.5 * (1.0 - cos2), E * e1 * 0.5 * sin2};
+          const double energy_w = 0.5 * volume * E * e1 * e1;
+          for (int j = 0; j < 3; ++j) S[j] = Sw[j] + residual * (S[j] - Sw[j]);
+          energy = energy_w + residual * (energy - energy_w);
         }
       }
     }
@@ -111,7 +112,7 @@ void gatherCornerForces(const MembraneModel& membrane, const Eigen::Matrix<doubl
   const int* corner = membrane.node_corner.data();
   const double* cf = corner_force.data();
   double* out = force.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (num_nodes > 256)
   for (int i = 0; i < num_nodes; ++i) {
     double fx = 0.0, fy = 0.0, fz = 0.0;
     for (int c = offset[i]; c < offset[i + 1]; ++c) {

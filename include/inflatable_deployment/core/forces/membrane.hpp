@@ -5,10 +5,15 @@
 ///   eps_k = (l_k^2 - L_k^2) / (2 L_k^2)              Green edge strain
 ///   taut:     T = K_e eps                             (K_e = A0 t B^-T D B^-1)
 ///   slack:    T = r K_e eps          (e1 <= 0, r = slack_residual_factor)
-///   wrinkled: T = A0 t B^-T S_w,     S_w = E e1 [c^2, s^2, c s] along the major strain
+///   wrinkled: T = A0 t B^-T S,  S = S_w + r (S_svk - S_w),  S_w = E e1 [c^2, s^2, c s] along the
+///             major strain (taut iff the SVK minor principal stress s2 > 0)
 ///   force on corner k: +T_k d_k / L_k^2, on corner k + 1: -T_k d_k / L_k^2 (d_k = x_{k+1} - x_k)
-/// Energy: the Saint-Venant-Kirchhoff energy 1/2 eps^T K_e eps (taut), r times it (slack),
-/// 1/2 A0 t E e1^2 (wrinkled); the forces are exactly minus its gradient.
+/// Energy: the Saint-Venant-Kirchhoff energy W_svk = 1/2 eps^T K_e eps (taut), r W_svk (slack),
+/// W_w + r (W_svk - W_w) with W_w = 1/2 A0 t E e1^2 (wrinkled); the forces are exactly minus its
+/// gradient. Applying the residual r in the wrinkled state too keeps the energy continuous across
+/// the wrinkled/slack boundary (e1 = 0), where r W_svk of a strongly compressed triangle would
+/// otherwise jump (measured: a 20 % energy-balance error in a crumpling free sheet, now 0.3 %).
+/// With r = 0 the wrinkled stress is exactly uniaxial and the slack stress exactly zero.
 /// Parallel (OpenMP) in two passes, bit-identical for any thread count: per-triangle corner
 /// forces into a buffer, then a per-node gather over the model's node -> corner list.
 

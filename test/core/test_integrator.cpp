@@ -1,0 +1,261 @@
+// Explicit central-difference integration (METHOD.md 7): stable step estimate, refusal and
+// sub-stepping, boundedness just below the limit, energy conservation and the damped balance.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/integrator.hpp"
+#include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/simulator.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+
+constexpr double kE = 3.5e9, kNu = 0.35, kT = 1.27e-4, kRho = 1450.0;
+
+Scenario filmScenario() {
+  Scenario s;
+  s.name = "membrane_test";
+  MembraneMaterial film;
+  film.name = "film";
+  film.youngs_modulus_pa = kE;
+  film.poisson_ratio = kNu;
+  film.thickness_m = kT;
+  film.density_kg_m3 = kRho;
+  s.materials["film"] = film;
+  return s;
+}
+
+Assembly meshAssembly(const Positions& nodes, const Triangles& triangles, const Scenario& s) {
+  Assembly a;
+  a.name = "hand_made";
+  a.unstressed = nodes;
+  a.folded = nodes;
+  a.triangles = triangles;
+  a.triangle_member = Eigen::VectorXi::Zero(triangles.cols());
+  a.triangle_compartment = Eigen::VectorXi::Zero(triangles.cols());
+  a.materials.push_back(s.materials.at("film"));
+  MemberMesh member;
+  member.name = "sheet";
+  member.num_nodes = static_cast<int>(nodes.cols());
+  member.num_triangles = static_cast<int>(triangles.cols());
+  a.members.push_back(member);
+  return a;
+}
+
+/// nx x ny cells of a Lx x Ly sheet in the xy plane, alternating diagonals, CCW seen from +z.
+Assembly sheetAssembly(int nx, int ny, double lx, double ly, const Scenario& s) {
+  Positions x(3, (nx + 1) * (ny + 1));
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) x.col(j * (nx + 1) + i) = Vec3(lx * i / nx, ly * j / ny, 0.0);
+  Triangles t(3, 2 * nx * ny);
+  int k = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 2, d = a + nx + 1;
+      if ((i + j) % 2 == 0) {
+        t.col(k++) << a, b, c;
+        t.col(k++) << a, c, d;
+      } else {
+        t.col(k++) << a, b, d;
+        t.col(k++) << b, c, d;
+      }
+    }
+  return meshAssembly(x, t, s);
+}
+
+
+/// Pre-stretched square sheet: boundary fixed at stretch `stretch`, interior bumped out of plane.
+Assembly prestretchedSheet(const Scenario& s, int n, double stretch, double bump_m) {
+  Assembly a = sheetAssembly(n, n, 0.1, 0.1, s);
+  a.folded = a.unstressed * stretch;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const int k = j * (n + 1) + i;
+      if (i == 0 || j == 0 || i == n || j == n) {
+        a.fixed_nodes.push_back(k);
+      } else {
+        a.folded(2, k) = bump_m * std::sin(kPi * i / n) * std::sin(kPi * j / n);
+      }
+    }
+  return a;
+}
+
+double flatEnergy(const Scenario& s, const Assembly& a, double stretch) {
+  const Model model = buildModel(s, a);
+  MembraneTerm term(model);
+  Forces f = Forces::Zero(3, model.numNodes());
+  return term.computeForces(model, a.unstressed * stretch, f);
+}
+
+}  // namespace
+
+TEST(Integrator, StableStepFollowsTheMeshRule) {
+  const Scenario s = filmScenario();
+  const Model model = buildModel(s, sheetAssembly(8, 8, 0.1, 0.1, s));
+  const StableStepEstimate est = estimateStableTimeStep(model);
+  const double h = 0.0125 / std::sqrt(2.0);  // hypotenuse altitude of the right triangles
+  const double c = std::sqrt(kE / (kRho * (1 - kNu * kNu)));
+  EXPECT_NEAR(est.membrane_s, 0.866 * h / c, 1e-12 * est.membrane_s);
+  EXPECT_TRUE(std::isinf(est.bars_s));
+  EXPECT_DOUBLE_EQ(est.limit_s, est.membrane_s);
+  std::printf("sheet 8x8: stable limit %.4g s\n", est.limit_s);
+  // damping lowers it
+  Scenario damped = s;
+  damped.damping.stiffness_proportional_ratio = 1e-7;
+  EXPECT_LT(estimateStableTimeStep(buildModel(damped, sheetAssembly(8, 8, 0.1, 0.1, s))).limit_s, est.limit_s);
+}
+
+TEST(Integrator, RefusesAStepAboveTheLimitAndSubstepsOnRequest) {
+  Scenario s = filmScenario();
+  const Assembly a = sheetAssembly(8, 8, 0.1, 0.1, s);
+  const double limit = estimateStableTimeStep(buildModel(s, a)).limit_s;
+  s.integrator.time_step_s = 1.01 * limit;
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+  try {
+    Simulator sim(model);
+    FAIL() << "a step above the limit was accepted";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("stable limit " + toText(limit)), std::string::npos) << e.what();
+  }
+  s.integrator.substep_if_unstable = true;
+  Simulator sub(std::make_shared<const Model>(buildModel(s, a)));
+  EXPECT_EQ(sub.timeStep().substeps, 2);
+  EXPECT_NEAR(sub.timeStep().substep_s, 0.505 * limit, 1e-12 * limit);
+  s.integrator.substep_if_unstable = false;
+  s.integrator.time_step_s = 0.0;
+  Simulator automatic(std::make_shared<const Model>(buildModel(s, a)));
+  EXPECT_DOUBLE_EQ(automatic.timeStep().step_s, 0.9 * limit);
+}
+
+TEST(Integrator, BoundedJustBelowTheLimitAndTheTrueLimitIsAboveTheEstimate) {
+  Scenario s = filmScenario();
+  s.membrane.wrinkling = false;  // linear SVK about the rest state: the power iteration is exact
+  const Assembly a0 = sheetAssembly(8, 8, 0.1, 0.1, s);
+  const double limit = estimateStableTimeStep(buildModel(s, a0)).limit_s;
+  // small random in-plane perturbation: excites the highest modes
+  Assembly a = a0;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1e-6, 1e-6);
+  for (int i = 0; i < a.folded.cols(); ++i) a.folded.col(i) += Vec3(u(rng), u(rng), 0.0);
+
+  // True limit 2 / omega_max by power iteration on M^-1 K (linear at rest)
+  const Model lin = buildModel(s, a0);
+  MembraneTerm term(lin);
+  const int n = lin.numNodes();
+  Eigen::Matrix3Xd v = Eigen::Matrix3Xd::Random(3, n);
+  v.row(2).setZero();
+  double lambda = 0.0;
+  for (int it = 0; it < 3000; ++it) {
+    const double h = 1e-9 / v.norm();
+    Forces fp = Forces::Zero(3, n), fm = fp;
+    term.computeForces(lin, a0.unstressed + h * v, fp);
+    term.computeForces(lin, a0.unstressed - h * v, fm);
+    Eigen::Matrix3Xd w = -(fp - fm) / (2 * h);
+    for (int i = 0; i < n; ++i) w.col(i) /= lin.node_mass(i);
+    lambda = w.norm() / v.norm();
+    v = w / w.norm();
+  }
+  const double true_limit = 2.0 / std::sqrt(lambda);
+  std::printf("estimated limit %.4g s, true limit (power iteration) %.4g s, ratio %.3f\n", limit, true_limit, true_limit / limit);
+  EXPECT_GT(true_limit, limit);
+
+  // 0.99 x limit: bounded over 5000 steps
+  s.integrator.time_step_s = 0.99 * limit;
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  sim.reset(state);
+  double e0 = 0.0, max_kinetic = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    if (k == 0) e0 = state.energy.initial;
+    max_kinetic = std::max(max_kinetic, state.energy.kinetic);
+  }
+  EXPECT_LT(max_kinetic, 1.5 * e0);
+  EXPECT_LT(state.energy.balance_relative_error, 1e-3);
+
+  // with wrinkling (non-smooth stress at omega dt ~ 2) it stays bounded too
+  Scenario sw = s;
+  sw.membrane.wrinkling = true;
+  Simulator simw(std::make_shared<const Model>(buildModel(sw, a)));
+  State statew;
+  simw.reset(statew);
+  double max_kinetic_w = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    ASSERT_TRUE(simw.step(statew)) << statew.pause.reason;
+    max_kinetic_w = std::max(max_kinetic_w, statew.energy.kinetic);
+  }
+  std::printf("0.99 x limit, 5000 steps: max kinetic / initial energy %.3g (SVK), %.3g (wrinkling); balance error %.3g (SVK), %.3g (wrinkling)\n",
+              max_kinetic / e0, max_kinetic_w / statew.energy.initial, state.energy.balance_relative_error,
+              statew.energy.balance_relative_error);
+  EXPECT_LT(max_kinetic_w, 1.5 * statew.energy.initial);
+
+  // Above the true limit (estimate bypassed by a fake slow wave speed) the guard pauses the run
+  Model fast = buildModel(s, a);
+  fast.membrane.triangle_wave_speed *= 0.25;
+  fast.scenario.integrator.time_step_s = 1.05 * true_limit;
+  Simulator unstable(std::make_shared<const Model>(fast));
+  State blow;
+  unstable.reset(blow);
+  unstable.run(blow, 20000 * fast.scenario.integrator.time_step_s);
+  EXPECT_TRUE(blow.pause.paused);
+  EXPECT_TRUE(blow.node_position.allFinite());
+  std::printf("above the true limit: paused after %lld steps: %s\n", blow.steps, blow.pause.reason.c_str());
+}
+
+TEST(Integrator, UndampedVibrationConservesEnergy) {
+  const Scenario s = filmScenario();
+  const double stretch = 1.01;
+  const Assembly a = prestretchedSheet(s, 8, stretch, 1e-3);
+  const double flat = flatEnergy(s, a, stretch);
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  sim.reset(state);
+  double worst = 0.0, worst_vibration = 0.0, e0 = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    const EnergyState& e = state.energy;
+    if (k == 0) e0 = e.initial;
+    const double drift = std::abs(e.kinetic + e.strain - e0);
+    worst = std::max(worst, drift / e0);
+    worst_vibration = std::max(worst_vibration, drift / (e0 - flat));
+    EXPECT_EQ(e.dissipated, 0.0);
+  }
+  std::printf("undamped, 10^4 steps of %.3g s: max |E - E0| / E0 = %.3g, / vibration energy = %.3g\n", sim.timeStep().step_s, worst,
+              worst_vibration);
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst_vibration, 1e-2);
+}
+
+TEST(Integrator, DampedVibrationDecaysAndTheBalanceCloses) {
+  Scenario s = filmScenario();
+  s.damping.mass_proportional_ratio = 0.05;
+  s.damping.stiffness_proportional_ratio = 5e-8;
+  const double stretch = 1.01;
+  const Assembly a = prestretchedSheet(s, 8, stretch, 1e-3);
+  const double flat = flatEnergy(s, a, stretch);
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  sim.reset(state);
+  double worst = 0.0, worst_vibration = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    const EnergyState& e = state.energy;
+    const double residual = std::abs(e.kinetic + e.strain + e.dissipated - e.initial - e.external_work);
+    worst = std::max(worst, e.balance_relative_error);
+    worst_vibration = std::max(worst_vibration, residual / (e.initial - flat));
+  }
+  const EnergyState& e = state.energy;
+  const double remaining = (e.kinetic + e.strain - flat) / (e.initial - flat);
+  std::printf("damped: vibration energy left %.3g, dissipated %.4g J, max balance error %.3g (of total), %.3g (of vibration)\n",
+              remaining, e.dissipated, worst, worst_vibration);
+  EXPECT_LT(remaining, 0.5);
+  EXPECT_GT(e.dissipated, 0.0);
+  EXPECT_LT(worst, 5e-3);
+  EXPECT_LT(worst_vibration, 5e-3);
+}

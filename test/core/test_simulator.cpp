@@ -1,0 +1,410 @@
+// The Simulator: array sizing, NaN guard, static point load against a Newton solve of the same
+// discrete energy, thread determinism, cables, ties, rigid bodies, gravity, profile.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/forces/cable.hpp"
+#include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/integrator.hpp"
+#include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/simulator.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+
+constexpr double kE = 3.5e9, kNu = 0.35, kT = 1.27e-4, kRho = 1450.0;
+
+Scenario filmScenario() {
+  Scenario s;
+  s.name = "membrane_test";
+  MembraneMaterial film;
+  film.name = "film";
+  film.youngs_modulus_pa = kE;
+  film.poisson_ratio = kNu;
+  film.thickness_m = kT;
+  film.density_kg_m3 = kRho;
+  s.materials["film"] = film;
+  return s;
+}
+
+Assembly meshAssembly(const Positions& nodes, const Triangles& triangles, const Scenario& s) {
+  Assembly a;
+  a.name = "hand_made";
+  a.unstressed = nodes;
+  a.folded = nodes;
+  a.triangles = triangles;
+  a.triangle_member = Eigen::VectorXi::Zero(triangles.cols());
+  a.triangle_compartment = Eigen::VectorXi::Zero(triangles.cols());
+  a.materials.push_back(s.materials.at("film"));
+  MemberMesh member;
+  member.name = "sheet";
+  member.num_nodes = static_cast<int>(nodes.cols());
+  member.num_triangles = static_cast<int>(triangles.cols());
+  a.members.push_back(member);
+  return a;
+}
+
+/// nx x ny cells of a Lx x Ly sheet in the xy plane, alternating diagonals, CCW seen from +z.
+Assembly sheetAssembly(int nx, int ny, double lx, double ly, const Scenario& s) {
+  Positions x(3, (nx + 1) * (ny + 1));
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) x.col(j * (nx + 1) + i) = Vec3(lx * i / nx, ly * j / ny, 0.0);
+  Triangles t(3, 2 * nx * ny);
+  int k = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 2, d = a + nx + 1;
+      if ((i + j) % 2 == 0) {
+        t.col(k++) << a, b, c;
+        t.col(k++) << a, c, d;
+      } else {
+        t.col(k++) << a, b, d;
+        t.col(k++) << b, c, d;
+      }
+    }
+  return meshAssembly(x, t, s);
+}
+
+
+/// Pre-stretched square sheet 0.1 m, boundary fixed at `stretch`.
+Assembly prestretchedSheet(const Scenario& s, int n, double stretch) {
+  Assembly a = sheetAssembly(n, n, 0.1, 0.1, s);
+  a.folded = a.unstressed * stretch;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      if (i == 0 || j == 0 || i == n || j == n) a.fixed_nodes.push_back(j * (n + 1) + i);
+  return a;
+}
+
+/// A constant point load (External).
+class PointLoad : public ForceTerm {
+ public:
+  PointLoad(int node, Vec3 load) : node_(node), load_(load) {}
+  const char* name() const override { return "point_load"; }
+  ForceKind kind() const override { return ForceKind::External; }
+  double compute(StepContext&, Forces& force) override {
+    force.col(node_) += load_;
+    return 0.0;
+  }
+
+ private:
+  int node_;
+  Vec3 load_;
+};
+
+/// Writes a NaN at one node from a given step on.
+class NanInjector : public ForceTerm {
+ public:
+  NanInjector(int node, long long at_step) : node_(node), at_step_(at_step) {}
+  const char* name() const override { return "nan_injector"; }
+  ForceKind kind() const override { return ForceKind::External; }
+  double compute(StepContext& ctx, Forces& force) override {
+    if (ctx.state.steps >= at_step_) force(1, node_) = std::numeric_limits<double>::quiet_NaN();
+    return 0.0;
+  }
+
+ private:
+  int node_;
+  long long at_step_;
+};
+
+}  // namespace
+
+TEST(Simulator, ResetSizesEveryArray) {
+  Scenario s = filmScenario();
+  s.valves.resize(2);
+  s.valves[1].initial_open_fraction = 0.5;
+  s.passages.resize(1);
+  s.passages[0].initially_open = true;
+  s.gas.initial_pressure_pa = 1000;
+  s.gas.initial_temperature_k = 300;
+  Assembly a = sheetAssembly(3, 3, 0.1, 0.1, s);
+  a.compartments.resize(3);
+  for (auto& c : a.compartments) c.design_volume_m3 = 1e-3;
+  a.hinges.resize(1);
+  a.hinges[0].initial_included_angle_deg = 40;
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  sim.reset(state);
+  EXPECT_EQ(state.node_position.cols(), 16);
+  EXPECT_EQ(state.node_velocity.cols(), 16);
+  EXPECT_EQ(state.compartment_pressure.size(), 3u);
+  EXPECT_EQ(state.compartment_gas_mass.size(), 3u);
+  EXPECT_NEAR(state.compartment_gas_mass[0], 1000 * 1e-3 / (296.798 * 300), 1e-15);
+  EXPECT_EQ(state.valve_open_fraction.size(), 2u);
+  EXPECT_EQ(state.valve_open_fraction[1], 0.5);
+  EXPECT_EQ(state.passage_open_fraction.size(), 1u);
+  EXPECT_EQ(state.passage_open_fraction[0], 1.0);
+  EXPECT_EQ(state.hinge_deflection_rad.size(), 1u);
+  EXPECT_NEAR(state.hinge_deflection_rad[0], degToRad(140), 1e-12);
+  EXPECT_TRUE(state.node_velocity.isZero());
+  EXPECT_TRUE(state.node_position == a.folded);
+}
+
+TEST(Simulator, NanPausesTheRunNamingTheTerm) {
+  const Scenario s = filmScenario();
+  const Assembly a = prestretchedSheet(s, 6, 1.01);
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  sim.addTerm(std::make_unique<PointLoad>(24, Vec3(0, 0, 1.0)));
+  sim.addTerm(std::make_unique<NanInjector>(17, 5));
+  State state;
+  sim.reset(state);
+  sim.run(state, 100 * sim.timeStep().step_s);
+  ASSERT_TRUE(state.pause.paused);
+  EXPECT_EQ(state.steps, 5);
+  EXPECT_NE(state.pause.reason.find("nan_injector"), std::string::npos) << state.pause.reason;
+  EXPECT_NE(state.pause.reason.find("node 17"), std::string::npos) << state.pause.reason;
+  EXPECT_NE(state.pause.reason.find("t = "), std::string::npos) << state.pause.reason;
+  EXPECT_TRUE(state.node_position.allFinite());
+  EXPECT_TRUE(state.node_position_prev.allFinite());
+  EXPECT_FALSE(sim.step(state));
+  std::printf("pause reason: %s\n", state.pause.reason.c_str());
+}
+
+TEST(Simulator, PointLoadOnPrestressedMembraneConvergesToTheNewtonSolution) {
+  Scenario s = filmScenario();
+  const int n = 8, centre = (n / 2) * (n + 1) + n / 2;
+  const double stretch = 1.005, load = 20.0;
+  const Assembly a = prestretchedSheet(s, n, stretch);
+  // critical damping of the fundamental out-of-plane mode, f = c_t sqrt(2) / (2 L)
+  const double tension = kE * 0.5 * (stretch * stretch - 1) / (1 - kNu) * kT;
+  const double c_t = std::sqrt(tension / (kRho * kT));
+  s.damping.reference_frequency_hz = c_t * std::sqrt(2.0) / (2 * 0.1);
+  s.damping.mass_proportional_ratio = 1.0;
+  s.damping.stiffness_proportional_ratio = 2e-8;
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+
+  // Reference: Newton on the same discrete energy, Jacobian by central differences of the forces
+  MembraneTerm term(*model);
+  std::vector<int> free;
+  for (int i = 0; i < model->numNodes(); ++i)
+    if (!model->node_fixed[i]) free.push_back(i);
+  const int m = 3 * static_cast<int>(free.size());
+  Positions x = a.folded;
+  auto residual = [&](const Positions& y) {
+    Forces f = Forces::Zero(3, model->numNodes());
+    term.computeForces(*model, y, f);
+    f(2, centre) += load;
+    Eigen::VectorXd r(m);
+    for (size_t k = 0; k < free.size(); ++k) r.segment<3>(3 * k) = f.col(free[k]);
+    return r;
+  };
+  x(2, centre) = 1e-3;  // off the flat state
+  double rnorm = 0.0;
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::VectorXd r = residual(x);
+    rnorm = r.norm();
+    if (rnorm < 1e-9 * load) break;
+    Eigen::MatrixXd J(m, m);
+    const double h = 1e-8;
+    for (int c = 0; c < m; ++c) {
+      Positions xp = x, xm = x;
+      xp(c % 3, free[c / 3]) += h;
+      xm(c % 3, free[c / 3]) -= h;
+      J.col(c) = (residual(xp) - residual(xm)) / (2 * h);
+    }
+    const Eigen::VectorXd dx = J.fullPivLu().solve(-r);
+    for (int c = 0; c < m; ++c) x(c % 3, free[c / 3]) += dx(c);
+  }
+  ASSERT_LT(rnorm, 1e-9 * load);
+  const double w_newton = x(2, centre);
+
+  // Dynamic relaxation with the Simulator
+  Simulator sim(model);
+  sim.addTerm(std::make_unique<PointLoad>(centre, Vec3(0, 0, load)));
+  State state;
+  sim.reset(state);
+  sim.run(state, 20000 * sim.timeStep().step_s);
+  ASSERT_FALSE(state.pause.paused) << state.pause.reason;
+  const double w_dyn = state.node_position(2, centre);
+  const double max_diff = (state.node_position - x).cwiseAbs().maxCoeff();
+  std::printf("point load %.0f N: centre deflection Newton %.6g m, dynamic %.6g m (rel %.2e), max node difference %.2e m, balance %.2e\n",
+              load, w_newton, w_dyn, std::abs(w_dyn / w_newton - 1), max_diff, state.energy.balance_relative_error);
+  EXPECT_NEAR(w_dyn, w_newton, 1e-3 * std::abs(w_newton));
+  EXPECT_LT(max_diff, 1e-3 * std::abs(w_newton));
+  EXPECT_LT(state.energy.balance_relative_error, 5e-3);
+  // the work of the load is booked: at rest, work = strain change + dissipated
+  EXPECT_GT(state.energy.external_work, 0.0);
+}
+
+TEST(Simulator, BitIdenticalForOneAndTwoThreads) {
+  Scenario s = filmScenario();
+  s.damping.mass_proportional_ratio = 0.02;
+  s.damping.stiffness_proportional_ratio = 1e-8;
+  const Assembly a = prestretchedSheet(s, 30, 1.01);
+  Positions result[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    s.integrator.threads = threads;
+    Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+    sim.addTerm(std::make_unique<PointLoad>(15 * 31 + 15, Vec3(0, 0, 5.0)));
+    State state;
+    sim.reset(state);
+    for (int k = 0; k < 300; ++k) ASSERT_TRUE(sim.step(state));
+    result[threads - 1] = state.node_position;
+  }
+  EXPECT_TRUE((result[0].array() == result[1].array()).all());
+}
+
+TEST(Simulator, CablesAreTensionOnly) {
+  BarModel bars;
+  bars.bar_node.resize(2, 1);
+  bars.bar_node << 0, 1;
+  bars.bar_rest_length.setConstant(1, 1.0);
+  bars.bar_axial_stiffness.setConstant(1, 1000.0);
+  Positions x(3, 2);
+  x.col(0) = Vec3::Zero();
+  x.col(1) = Vec3(0.6, 0.8, 0.0) * 1.01;
+  Forces f = Forces::Zero(3, 2);
+  const double e = computeBarForces(bars, true, x, f);
+  EXPECT_NEAR(e, 0.5 * 1000 * 0.01 * 0.01, 1e-12);
+  EXPECT_NEAR(f.col(0).norm(), 10.0, 1e-9);
+  EXPECT_NEAR(f.col(0).dot(Vec3(0.6, 0.8, 0)), 10.0, 1e-9);  // pulls a toward b
+  EXPECT_TRUE((f.col(0) + f.col(1)).isZero(1e-12));
+  x.col(1) = Vec3(0.6, 0.8, 0.0) * 0.9;
+  f.setZero();
+  EXPECT_EQ(computeBarForces(bars, true, x, f), 0.0);
+  EXPECT_TRUE(f.isZero(0.0));
+  EXPECT_GT(computeBarForces(bars, false, x, f), 0.0);  // a tie pushes back
+}
+
+TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
+  Scenario s = filmScenario();
+  Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
+  CableElement cable;
+  cable.node_a = 0;
+  cable.node_b = 24;
+  cable.rest_length_m = (a.unstressed.col(24) - a.unstressed.col(0)).norm();  // stays taut: the run starts stretched
+  cable.area_m2 = 1.1e-6;
+  cable.youngs_modulus_pa = 131e9;
+  cable.density_kg_m3 = 1440;
+  a.cables.push_back(cable);
+  Tie tie;
+  tie.node_a = 4;
+  tie.node_b = 20;
+  tie.rest_length_m = (a.unstressed.col(20) - a.unstressed.col(4)).norm();
+  a.ties.push_back(tie);
+  const Model plain = buildModel(s, sheetAssembly(4, 4, 0.1, 0.1, s));
+  const Model model = buildModel(s, a);
+  EXPECT_NEAR(model.node_mass.sum() - plain.node_mass.sum(), 1440 * 1.1e-6 * cable.rest_length_m, 1e-15);
+  EXPECT_NEAR(model.cables.bar_axial_stiffness(0), 131e9 * 1.1e-6 / cable.rest_length_m, 1e-6);
+  EXPECT_NEAR(model.ties.bar_axial_stiffness(0),
+              std::min(model.membrane.node_edge_stiffness(4), model.membrane.node_edge_stiffness(20)), 1e-9);
+  const StableStepEstimate est = estimateStableTimeStep(model);
+  std::printf("with a cable and a tie: membrane %.3g s, bars %.3g s, limit %.3g s\n", est.membrane_s, est.bars_s, est.limit_s);
+  EXPECT_TRUE(std::isfinite(est.bars_s));
+  EXPECT_LT(est.limit_s, est.membrane_s);
+  // the run with them stays bounded and balanced: cable pre-tensioned (rest 0.99 x diagonal, so
+  // it stays taut), sheet bent out of plane, SVK (wrinkling off: no kinks in the force law)
+  Assembly b = a;
+  b.cables[0].rest_length_m *= 0.99;
+  for (int i = 0; i < b.folded.cols(); ++i) b.folded(2, i) = 0.2 * b.unstressed(0, i) * b.unstressed(1, i);
+  s.membrane.wrinkling = false;
+  // a free, bent membrane sheds energy into mesh-scale modes (no bending stiffness), where the
+  // trapezoidal work at omega dt ~ 1.3 is poor (3 % here at 0.9): a quarter of the limit, < 1 %
+  s.integrator.safety_factor = 0.25;
+  Simulator sim(std::make_shared<const Model>(buildModel(s, b)));
+  State state;
+  sim.reset(state);
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    worst = std::max(worst, state.energy.balance_relative_error);
+  }
+  std::printf("cable + tie run: max balance error %.3g\n", worst);
+  EXPECT_LT(worst, 1e-2);
+}
+
+TEST(Simulator, RigidBodyClusterConservesMomentumAndStaysRigid) {
+  Scenario s = filmScenario();
+
+  Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
+  // body on the corner cell (nodes 18, 19, 24, 23 in CCW order)
+  RigidBodyAttachment body;
+  body.name = "tip_column";
+  body.nodes = {18, 19, 24, 23};
+  body.mass_kg = 0.0757 * 1e-3;  // a light column for this small sheet
+  body.radius_m = 0.005;
+  body.height_m = 0.03;
+  a.rigid_bodies.push_back(body);
+  // stretched and bent initial configuration, free flight
+  for (int i = 0; i < a.folded.cols(); ++i) {
+    const Vec3 X = a.unstressed.col(i);
+    a.folded.col(i) = 1.003 * X + Vec3(0.0, 0.0, 0.02 * X.x() * X.x() + 0.01 * X.x() * X.y());
+  }
+  s.integrator.safety_factor = 0.25;  // see CableAndTieMassesStiffnessAndStableStep
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+  Simulator sim(model);
+  State state;
+  sim.reset(state);
+  const Positions start = state.node_position;
+  double worst_balance = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    worst_balance = std::max(worst_balance, state.energy.balance_relative_error);
+  }
+  // linear momentum: free nodes + cluster
+  const RigidBodyModel& rb = model->rigid_bodies[0];
+  Vec3 p = rb.total_mass * (state.rigid_body_position.col(0) - state.rigid_body_position_prev.col(0)) / state.time_step_s;
+  double p_scale = 0.0;
+  for (int i = 0; i < model->numNodes(); ++i) {
+    if (model->node_rigid_body[i] >= 0) continue;
+    p += model->node_mass(i) * state.node_velocity.col(i);
+    p_scale += model->node_mass(i) * state.node_velocity.col(i).norm();
+  }
+  std::printf("rigid body: |p| = %.3g of %.3g, max balance error %.3g\n", p.norm(), p_scale, worst_balance);
+  EXPECT_LT(p.norm(), 1e-9 * p_scale);
+  // attached nodes keep their mutual distances
+  for (int i : body.nodes)
+    for (int j : body.nodes)
+      EXPECT_NEAR((state.node_position.col(i) - state.node_position.col(j)).norm(), (start.col(i) - start.col(j)).norm(), 1e-12);
+  EXPECT_LT(worst_balance, 5e-3);
+}
+
+TEST(Simulator, GravityAcceleratesTheWholeModelIncludingTheBody) {
+  Scenario s = filmScenario();
+  s.gravity.enabled = true;
+  Assembly a = sheetAssembly(3, 3, 0.1, 0.1, s);
+  RigidBodyAttachment body;
+  body.name = "column";
+  body.nodes = {0, 1, 5, 4};
+  body.mass_kg = 1e-3;
+  body.radius_m = 0.005;
+  body.height_m = 0.03;
+  a.rigid_bodies.push_back(body);
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+  Simulator sim(model);
+  State state;
+  sim.reset(state);
+  const int steps = 500;
+  for (int k = 0; k < steps; ++k) ASSERT_TRUE(sim.step(state));
+  // discrete free fall from rest with x(-dt) = x(0): z_n = -g dt^2 n (n + 1) / 2
+  const double dt = sim.timeStep().step_s, g = 9.81;
+  const double expected = -g * dt * dt * steps * (steps + 1) / 2.0;
+  for (int i = 0; i < model->numNodes(); ++i) EXPECT_NEAR(state.node_position(2, i), expected, 1e-9 * std::abs(expected));
+  EXPECT_NEAR(state.rigid_body_position(2, 0) - model->rigid_bodies[0].initial_com.z(), expected, 1e-9 * std::abs(expected));
+  EXPECT_LT(state.energy.balance_relative_error, 1e-3);
+}
+
+TEST(Simulator, ProfileNamesEveryTerm) {
+  Scenario s = filmScenario();
+  s.damping.stiffness_proportional_ratio = 1e-8;
+  const Assembly a = prestretchedSheet(s, 4, 1.01);
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  sim.addTerm(std::make_unique<PointLoad>(12, Vec3(0, 0, 1.0)));
+  State state;
+  sim.reset(state);
+  for (int k = 0; k < 10; ++k) sim.step(state);
+  const std::vector<TermProfile> profile = sim.profile();
+  ASSERT_EQ(profile.size(), 4u);
+  EXPECT_EQ(profile[0].name, "point_load");
+  EXPECT_EQ(profile[1].name, "membrane");
+  EXPECT_EQ(profile[2].name, "damping");
+  EXPECT_EQ(profile[3].name, "update");
+  for (const TermProfile& p : profile) EXPECT_EQ(p.calls, 10);
+}
