@@ -1,5 +1,6 @@
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>

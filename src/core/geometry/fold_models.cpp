@@ -37,14 +37,28 @@ double taperedCurvature(double special_curvature, double flat_curvature, int dis
 }
 
 /// Places a ring of section coordinates at `centre` with tangent `tangent` and width `width`.
+/// keep_width: the width (crease line) is exact and the tangent is made perpendicular to it.
 void placeRing(const Eigen::Matrix2Xd& section, const Vec3& centre, const Vec3& tangent, const Vec3& width,
-               const IndexList& ring, Positions& x) {
-  const Vec3 t = tangent.normalized();
-  const Vec3 w = (width - width.dot(t) * t).normalized();
+               const IndexList& ring, Positions& x, bool keep_width = false) {
+  Vec3 t = tangent.normalized();
+  Vec3 w = (width - width.dot(t) * t).normalized();
+  if (keep_width) {
+    w = width.normalized();
+    t = (tangent - tangent.dot(w) * w).normalized();
+  }
   const Vec3 n = t.cross(w);
   for (size_t j = 0; j < ring.size(); ++j) {
     x.col(ring[j]) = centre + section(0, static_cast<int>(j)) * w + section(1, static_cast<int>(j)) * n;
   }
+}
+
+/// Crease line between two flat segments (width w_in / w_out, directions u_in / u_out): the
+/// intersection of their layer planes, so both flattened layers fold about it without twist.
+Vec3 creaseLine(const Vec3& w_in, const Vec3& u_in, const Vec3& w_out, const Vec3& u_out) {
+  const Vec3 c = w_in.cross(u_in).cross(w_out.cross(u_out));
+  const Vec3 ref = (w_in + w_out).normalized();
+  if (c.norm() < 1e-9) return ref;
+  return c.dot(ref) >= 0.0 ? c.normalized() : Vec3(-c.normalized());
 }
 
 /// Tangent of a crease between incoming and outgoing directions (bisector of the axis).
@@ -189,9 +203,16 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
     const double kappa = (d_crease <= d_round) ? taperedCurvature(kappa_crease, kappa_flat, d_crease, taper)
                                                : taperedCurvature(kappa_round, kappa_flat, d_round, taper);
     Vec3 tangent = u[static_cast<size_t>(s)];
-    if (q == 0 && s > 0) tangent = creaseTangent(u[static_cast<size_t>(s - 1)], u[static_cast<size_t>(s)], width_dir);
+    Vec3 width = width_dir;
+    const bool crease = q == 0 && s > 0;
+    if (crease) {
+      const Vec3& ua = u[static_cast<size_t>(s - 1)];
+      const Vec3& ub = u[static_cast<size_t>(s)];
+      tangent = creaseTangent(ua, ub, width_dir);
+      width = creaseLine(width_dir, ua, width_dir, ub);
+    }
     if (i == nr - 1) tangent = u[static_cast<size_t>(k - 1)];
-    placeRing(flattenedRing(r1, nc, kappa), centre, tangent, width_dir, g.rings[static_cast<size_t>(i)], g.folded);
+    placeRing(flattenedRing(r1, nc, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded, crease);
   }
   for (auto& h : g.hinges) {
     const int c = h.ring / per;
@@ -296,12 +317,13 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
     Vec3 width = radial(2.0 * kPi * (s + 0.5) / k);
     if (q == 0) {
       const Vec3& prev = v[static_cast<size_t>((s + k - 1) % k)];
-      tangent = creaseTangent((a - prev).normalized(), u, radial(2.0 * kPi * s / k));
-      width = radial(2.0 * kPi * s / k);
+      const Vec3 u_in = (a - prev).normalized();
+      tangent = creaseTangent(u_in, u, radial(2.0 * kPi * s / k));
+      width = creaseLine(radial(2.0 * kPi * (s - 0.5) / k), u_in, radial(2.0 * kPi * (s + 0.5) / k), u);
     }
     const int dist = std::min(q, per - q);
     const double kappa = taperedCurvature(kappa_crease, kappa_flat, dist, taper);
-    placeRing(flattenedRing(rs, nn, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded);
+    placeRing(flattenedRing(rs, nn, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded, q == 0);
   }
   for (auto& h : g.hinges) {
     const int s = h.ring / per;

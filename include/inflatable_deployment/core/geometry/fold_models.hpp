@@ -52,7 +52,7 @@ namespace geometry {
 
 /// Fold-construction constants (parameters with defaults, not buried literals).
 struct FoldOptions {
-  double crease_gap_ratio = 0.1;      ///< layer gap of a crease ring / section radius [-]
+  double crease_gap_ratio = 0.2;      ///< layer gap of a crease ring / section radius [-]
   int taper_rings = 3;                ///< rings over which the section curvature is tapered
   double zfold_pitch_ratio = 3.0;     ///< z_fold stacking pitch / R1 when zfold_tilt_deg = 0 [-]
   double lens_max_height_m = 0.45;    ///< folded lens height budget [m]

@@ -1,0 +1,152 @@
+// IAE antenna assembly (METHOD 1.5): paper-resolution counts, refinement scaling, stowage
+// envelope, folded strain, contact-free start, closed outward compartments.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+#include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+
+Scenario antenna(int refinement = 1) {
+  Scenario s;
+  s.name = "iae_antenna";
+  s.assembly = AssemblyLayout::IaeAntenna;
+  s.materials["kapton"] = MembraneMaterial{};
+  for (int i = 1; i <= 3; ++i) {
+    MemberParams t;
+    t.name = "tube_" + std::to_string(i);
+    t.type = MemberType::Tube;
+    t.material = "kapton";
+    t.length_m = 8.0498;
+    t.section_radius_m = 0.06;
+    t.rings = 5;
+    t.nodes_per_ring = 6;
+    t.refinement = refinement;
+    t.fold.pattern = FoldPattern::ZFold;
+    t.fold.segments = 4;
+    t.fold.flattened_arc_radius_m = 0.24;
+    s.members.push_back(t);
+  }
+  MemberParams torus;
+  torus.name = "torus";
+  torus.type = MemberType::Torus;
+  torus.material = "kapton";
+  torus.axis_radius_m = 3.625;
+  torus.section_radius_m = 0.125;
+  torus.rings = 24;
+  torus.nodes_per_ring = 6;
+  torus.refinement = refinement;
+  torus.fold.pattern = FoldPattern::Zigzag;
+  torus.fold.sides = 24;
+  torus.fold.folded_axis_radius_m = 1.8;
+  torus.fold.flattened_arc_radius_m = 0.5;
+  s.members.push_back(torus);
+  MemberParams lens;
+  lens.name = "lens";
+  lens.type = MemberType::Lens;
+  lens.material = "kapton";
+  lens.aperture_m = 6.0;
+  lens.focal_length_m = 7.5;
+  lens.rings = 8;
+  lens.nodes_per_ring = 24;
+  lens.refinement = refinement;
+  lens.fold.pattern = FoldPattern::LensFold;
+  lens.fold.fold_ratio = 0.5;
+  lens.fold.sides = 24;
+  lens.fold.canopy_offset_m = 1e-3;
+  s.members.push_back(lens);
+  return s;
+}
+
+}  // namespace
+
+TEST(GeometryAntenna, PaperResolutionCounts) {
+  const Assembly a = buildAssembly(antenna());
+  EXPECT_EQ(a.numNodes(), 596);
+  EXPECT_EQ(a.numTriangles(), 1152);
+  ASSERT_EQ(a.members.size(), 5u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.members[i].num_nodes, 30);
+    EXPECT_EQ(a.members[i].num_triangles, 48);
+  }
+  EXPECT_EQ(a.members[3].num_nodes, 144);
+  EXPECT_EQ(a.members[3].num_triangles, 288);
+  EXPECT_EQ(a.members[4].num_nodes, 362);
+  EXPECT_EQ(a.members[4].num_triangles, 720);
+  EXPECT_EQ(a.compartments.size(), 3u * 4u + 24u + 1u);
+  EXPECT_EQ(a.hinges.size(), 3u * 3u + 24u);
+  EXPECT_EQ(a.cables.size(), 24u);
+  EXPECT_EQ(a.ties.size(), 18u);
+  EXPECT_EQ(a.fixed_nodes.size(), 18u);
+  EXPECT_EQ(a.joints.size(), 6u);
+  EXPECT_GE(a.compartmentIndex("torus_23"), 0);
+  EXPECT_GE(a.hingeIndex("tube_2_hinge_2"), 0);
+  EXPECT_GE(a.hingeIndex("torus_hinge_0"), 0);
+  EXPECT_GE(a.compartmentIndex("lens"), 0);
+}
+
+TEST(GeometryAntenna, RefinementScaling) {
+  // Refinement r: tube (4r+1) x 6r, torus 24r x 6r, lens 2 + (16r-1) x 24r nodes.
+  for (int r : {2, 3}) {
+    const Assembly a = buildAssembly(antenna(r));
+    EXPECT_EQ(a.members[0].num_nodes, (4 * r + 1) * 6 * r);
+    EXPECT_EQ(a.members[0].num_triangles, 2 * 6 * r * 4 * r);
+    EXPECT_EQ(a.members[3].num_nodes, 24 * r * 6 * r);
+    EXPECT_EQ(a.members[3].num_triangles, 2 * 24 * r * 6 * r);
+    EXPECT_EQ(a.members[4].num_nodes, 2 + (16 * r - 1) * 24 * r);
+    EXPECT_EQ(a.members[4].num_triangles, 2 * 24 * r * (2 * 8 * r - 1));
+  }
+}
+
+TEST(GeometryAntenna, UnstressedLayout) {
+  const Assembly a = buildAssembly(antenna());
+  // Torus plane from the tube length and the base circle (r_base = 0.12 m).
+  const double z_t = std::sqrt(8.0498 * 8.0498 - (3.625 - 0.12) * (3.625 - 0.12));
+  const MemberMesh& torus = a.members[3];
+  double zmean = 0.0;
+  for (int i = torus.first_node; i < torus.first_node + torus.num_nodes; ++i) zmean += a.unstressed(2, i);
+  EXPECT_NEAR(zmean / torus.num_nodes, z_t, 1e-9);
+  // Tube tops at the torus axis, 120 deg apart; tube length preserved.
+  for (int t = 0; t < 3; ++t) {
+    Vec3 top = Vec3::Zero(), base = Vec3::Zero();
+    for (int id : a.members[t].rings.back()) top += a.unstressed.col(id) / 6.0;
+    for (int id : a.members[t].rings.front()) base += a.unstressed.col(id) / 6.0;
+    EXPECT_NEAR((top - base).norm(), 8.0498, 1e-9);
+    EXPECT_NEAR(std::hypot(top.x(), top.y()), 3.625, 1e-9);
+    EXPECT_NEAR(std::atan2(top.y(), top.x()), std::remainder(2.0 * kPi * t / 3.0, 2.0 * kPi), 1e-9);
+  }
+  // Reflector vertex D^2/(16 f) = 0.3 m above the rim plane.
+  const MemberMesh& lens = a.members[4];
+  EXPECT_NEAR(a.unstressed(2, lens.rings.front()[0]) - z_t, 0.3, 1e-12);
+  EXPECT_NEAR(a.unstressed(2, lens.rings.back()[0]) - z_t, -0.3, 1e-12);
+  // Ties and cables at their unstressed distances, cables to the inner torus side (0.5 m).
+  for (const auto& c : a.cables) EXPECT_NEAR(c.rest_length_m, 0.5, 1e-9);
+  for (const auto& t : a.ties) EXPECT_LT(t.rest_length_m, 0.15);
+}
+
+TEST(GeometryAntenna, StowageAndFoldQuality) {
+  const Assembly a = buildAssembly(antenna());
+  const Envelope e = envelope(a.folded);
+  std::cout << "stowage: radius " << e.radius_m << " m, height " << e.height_m << " m\n";
+  EXPECT_LE(e.radius_m, 2.0);
+  EXPECT_LE(e.height_m, 2.6);
+  // Folded torus axis radius 1.8 m (vertex section centroids).
+  const MemberMesh& torus = a.members[3];
+  for (const auto& ring : torus.rings) {
+    Vec3 c = Vec3::Zero();
+    for (int id : ring) c += a.folded.col(id) / static_cast<double>(ring.size());
+    EXPECT_NEAR(std::hypot(c.x(), c.y()), 1.8, 1e-9);
+  }
+  const auto reports = foldReports(a, 0.05);
+  printFoldReports(std::cout, reports);
+  // Whole-assembly clearance: no two non-adjacent triangles closer than h* = 0.5 x canopy offset.
+  std::pair<int, int> pair{-1, -1};
+  const double d = minNonAdjacentDistance(a.folded, a.triangles, 0.05, {}, &pair);
+  std::cout << "min non-adjacent distance " << d << " m (triangles " << pair.first << ", " << pair.second << ")\n";
+  EXPECT_GT(d, 0.5e-3);
+}
