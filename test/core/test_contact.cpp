@@ -252,7 +252,7 @@ TEST(ContactParameters, DefaultsFromTheFoldedMeshAndMaterial) {
   EXPECT_NEAR(c.thickness_m, 0.01, 1e-12);
   EXPECT_NEAR(c.stiffness_n_m, 3.5e9 * 1.27e-4, 1e-6);
   EXPECT_NEAR(c.smallest_edge_m, 0.1, 1e-12);
-  EXPECT_NEAR(c.memory_band_m, 0.02, 1e-12);
+  EXPECT_NEAR(c.memory_band_m, 0.015, 1e-12);
   EXPECT_GE(c.cell_size_m, 2.0 * c.memory_band_m);
   // Far-apart layers: bounded by half the smallest edge.
   const ContactModel far = ContactModel::resolve(ContactParams(), twoSheets(6, 0.1, 5.0));

@@ -37,7 +37,7 @@ struct ContactDiagnostics {
   double max_penetration_m = 0.0; ///< deepest h* - |h| among active pairs [m]
   int crossings = 0;              ///< nodes that changed side of a nearby triangle this step (should stay 0)
   long long total_crossings = 0;  ///< cumulative over the run
-  int candidate_pairs = 0;        ///< node-triangle pairs within the memory band 2 h*, projection inside
+  int candidate_pairs = 0;        ///< node-triangle pairs within the memory band 1.5 h*, projection inside
   int edge_edge_contacts = 0;     ///< edge-edge pairs within h* (included in active_contacts)
   int first_crossing_node = -1;   ///< lowest node that crossed this step, -1 if none
   double thickness_m = 0.0;       ///< h* in use [m]

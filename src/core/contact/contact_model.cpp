@@ -64,8 +64,10 @@ std::vector<NodeTrianglePair> findNodeTrianglePairs(const Positions& positions, 
   Eigen::Matrix3Xd lower(3, num_triangles), upper(3, num_triangles);
   for (int t = 0; t < num_triangles; ++t) {
     const Vec3 a = positions.col(triangles(0, t)), b = positions.col(triangles(1, t)), c = positions.col(triangles(2, t));
-    lower.col(t) = a.cwiseMin(b).cwiseMin(c) - Vec3::Constant(band_m);
-    upper.col(t) = a.cwiseMax(b).cwiseMax(c) + Vec3::Constant(band_m);
+    Vec3 box_lower, box_upper;
+    footprintBox(a, b, c, band_m, ContactModel::kFootprintTolerance, box_lower, box_upper);
+    lower.col(t) = box_lower;
+    upper.col(t) = box_upper;
   }
   SpatialHash hash(cell_size_m, num_triangles);
   hash.build(lower, upper, num_triangles);
@@ -153,7 +155,7 @@ ContactModel ContactModel::resolve(const ContactParams& params, const Assembly& 
   }
 
   model.memory_band_m = kMemoryBandFactor * model.thickness_m;
-  model.cell_size_m = std::max(model.mean_edge_m, 2.0 * model.memory_band_m);
+  model.cell_size_m = kCellFactor * std::max(model.mean_edge_m, 2.0 * model.memory_band_m);
   return model;
 }
 

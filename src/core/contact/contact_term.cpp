@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -75,6 +77,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   const int num_triangles = static_cast<int>(triangles_.cols());
   box_lower_.resize(3, num_triangles);
   box_upper_.resize(3, num_triangles);
+  triangle_normal_.resize(3, num_triangles);
   if (parameters_.edge_edge) {
     edges_ = uniqueEdges(triangles_);
     edge_box_lower_.resize(3, edges_.cols());
@@ -103,12 +106,17 @@ int ContactTerm::previousSide(int node, int triangle) const {
 
 void ContactTerm::updateBoxes(const Positions& x) {
   const int num_triangles = static_cast<int>(triangles_.cols());
-  const Vec3 band = Vec3::Constant(parameters_.memory_band_m);
+  const double band = parameters_.memory_band_m;
 #pragma omp parallel for schedule(static) if (num_triangles >= kParallelThreshold)
   for (int t = 0; t < num_triangles; ++t) {
     const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
-    box_lower_.col(t) = a.cwiseMin(b).cwiseMin(c) - band;
-    box_upper_.col(t) = a.cwiseMax(b).cwiseMax(c) + band;
+    Vec3 lower, upper;
+    footprintBox(a, b, c, band, kMemoryFootprintTolerance, lower, upper);
+    box_lower_.col(t) = lower;
+    box_upper_.col(t) = upper;
+    // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
+    const Vec3 area_normal = (b - a).cross(c - a);
+    triangle_normal_.col(t) = area_normal / area_normal.norm();
   }
   triangle_hash_.build(box_lower_, box_upper_, num_triangles);
 }
@@ -138,6 +146,10 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
       triangle_hash_.forEachBoxAt(x_a, [&](int t) {
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
         if (i == a || j == a || k == a) return;
+        // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
+        // outside the inflated box; then the full narrow phase.
+        if (!(std::abs(triangle_normal_.col(t).dot(x_a - x.col(i))) < band)) return;
+        if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
         NodeTriangleProximity p;
         if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
         const double distance = std::abs(p.signed_distance);

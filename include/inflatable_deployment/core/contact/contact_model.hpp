@@ -16,9 +16,12 @@
 ///   E x t over Assembly::materials). It is of the order of a membrane edge spring, so it does not
 ///   lower the explicit stable time step much below the membrane's.
 /// - Contact damping: c = 2 damping_ratio sqrt(k m_A) [N s/m], m_A the mass of the node.
-/// - Memory band 2 h*: node-triangle pairs closer than this are remembered (with their side) to
-///   count crossings, and the broad phase inflates every triangle box by it.
-/// - Hash cell: max(mean edge length of the folded mesh, 2 x memory band) [m].
+/// - Memory band 1.5 h*: node-triangle pairs closer than this are remembered (with their side)
+///   to count crossings, and the broad phase inflates every triangle box by it (and by the
+///   footprint tolerance, see proximity.hpp footprintBox()).
+/// - Hash cell: 1.5 x max(mean edge length of the folded mesh, 2 x memory band) [m], about the
+///   size of an inflated triangle box (measured fastest on folded sheets: fewer box-cell
+///   entries against a few more candidates per node).
 
 #include <string>
 #include <vector>
@@ -63,7 +66,8 @@ struct NodeTrianglePair {
 struct ContactModel {
   static constexpr double kSpacingFraction = 0.5;  ///< h* <= this x smallest folded layer spacing
   static constexpr double kEdgeFraction = 0.5;     ///< h* <= this x smallest folded edge
-  static constexpr double kMemoryBandFactor = 2.0; ///< pairs within this x h* keep side memory
+  static constexpr double kMemoryBandFactor = 1.5; ///< pairs within this x h* keep side memory
+  static constexpr double kCellFactor = 1.5;       ///< hash cell = this x max(mean edge, 2 x memory band)
   /// Barycentric tolerance of "projection inside the triangle" [-] (all weights >= -this).
   /// Without it a node facing a vertex or a crease of a bent layer can project outside every
   /// triangle around it and slip through; the overlapping footprints this creates are merged
@@ -71,7 +75,7 @@ struct ContactModel {
   static constexpr double kFootprintTolerance = 0.1;
   /// Barycentric tolerance of the side memory's footprint, so that a node slipping across a
   /// shared edge while crossing is still caught [-].
-  static constexpr double kMemoryFootprintTolerance = 0.2;
+  static constexpr double kMemoryFootprintTolerance = 0.15;
 
   bool enabled = true;
   double thickness_m = 0.0;          ///< h* [m]

@@ -3,7 +3,8 @@
 /// Self-contact penalty force (METHOD.md section 6, Eqs 12-17) as a ForceTerm.
 ///
 /// Per step: (1) broad phase, a SpatialHash of every triangle's bounding box inflated by the
-/// memory band 2 h* (cell about one edge length, at least 2 x band); (2) narrow phase, per node A
+/// memory band 1.5 h* and by the footprint tolerance (footprintBox(); cell about one and a
+/// half edge lengths, at least 3 x band); (2) narrow phase, per node A
 /// (in parallel over nodes) against every triangle IJK in A's cell that does not contain A:
 /// signed distance h = n . (x_A - x_I) and barycentric weights (w_I, w_J, w_K) of A's projection;
 /// (3) for a projection inside the triangle (barycentric tolerance
@@ -19,8 +20,8 @@
 /// closest points are interior to both and closer than h*, the same penalty along the
 /// separation, split by the segment parameters (1 - s, s) and (1 - t, t).
 ///
-/// Side memory: every pair within the band with the projection inside the triangle (10 %
-/// tolerance) is remembered with its side; a node that is, this step, inside the footprint of a
+/// Side memory: every pair within the band with the projection inside the triangle (tolerance
+/// ContactModel::kMemoryFootprintTolerance) is remembered with its side; a node that is, this step, inside the footprint of a
 /// remembered triangle on the other side counts as a crossing (ContactDiagnostics::crossings,
 /// should stay 0).
 ///
@@ -81,7 +82,7 @@ class ContactTerm : public ForceTerm {
   /// Active contacts of the last evaluation, node-triangle ones in node order, then edge-edge.
   const std::vector<ContactRecord>& activeContacts() const { return active_; }
   /// The remembered node-triangle pairs of the last evaluation, as (node, triangle), ordered by
-  /// node then triangle index: node not a vertex, |h| < memory band (2 h*), projection inside
+  /// node then triangle index: node not a vertex, |h| < memory band (1.5 h*), projection inside
   /// the triangle within ContactModel::kMemoryFootprintTolerance. The broad phase's result.
   void candidatePairs(std::vector<std::pair<int, int>>& pairs) const;
   /// Unique edges (2 x num_edges), used by edge-edge proximity.
@@ -119,6 +120,7 @@ class ContactTerm : public ForceTerm {
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
   Eigen::Matrix3Xd box_upper_;
+  Eigen::Matrix3Xd triangle_normal_; ///< unit normals of the step [-] 3 x num_triangles
   SpatialHash triangle_hash_;
   Eigen::Matrix3Xd edge_box_lower_;  ///< [m] 3 x num_edges, inflated by h* (edge-edge only)
   Eigen::Matrix3Xd edge_box_upper_;

@@ -48,6 +48,19 @@ inline bool nodeTriangleProximity(const Vec3& x_a, const Vec3& x_i, const Vec3& 
   return std::isfinite(out.signed_distance);
 }
 
+/// Bounding box of every point within `band` of the plane of triangle (a, b, c) whose projection
+/// has barycentric weights >= -tolerance: the triangle's box grown per axis by
+/// band + 2 tolerance x its extent (a weight of -tolerance moves the point by at most
+/// tolerance x (two edges) along each axis).
+inline void footprintBox(const Vec3& a, const Vec3& b, const Vec3& c, double band, double tolerance, Vec3& lower,
+                         Vec3& upper) {
+  lower = a.cwiseMin(b).cwiseMin(c);
+  upper = a.cwiseMax(b).cwiseMax(c);
+  const Vec3 grow = Vec3::Constant(band) + 2.0 * tolerance * (upper - lower);
+  lower -= grow;
+  upper += grow;
+}
+
 /// Closest points of segments P0P1 and Q0Q1: P0 + s (P1 - P0) and Q0 + t (Q1 - Q0).
 struct EdgeEdgeProximity {
   double s = 0.0;               ///< parameter on edge P, in [0, 1]
