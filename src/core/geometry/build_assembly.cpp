@@ -212,13 +212,13 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   }
   // Folded torus around the tubes, lens above them.
   if (torus->fold.pattern == FoldPattern::Zigzag) {
-    const double half_height = 0.5 * geometry::ZigzagPolygon{big_r, torus->fold.sides, torus->fold.folded_axis_radius_m, true}.height();
     double tips_top = 0.0;
     for (const auto& g : g_tubes) {
       for (int id : g.rings.back()) tips_top = std::max(tips_top, g.folded(2, id));
     }
-    const double crease_half = 0.5 * o.crease_gap_ratio * torus->section_radius_m;
-    const double centre_z = tips_top + o.stowage_clearance_m + crease_half + half_height;
+    // Fold about z = 0, then lift so the lowest crease clears the tube tips.
+    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
+    const double centre_z = tips_top + o.stowage_clearance_m - g_torus.folded.row(2).minCoeff();
     geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), centre_z, g_torus);
   }
   if (lens->fold.pattern == FoldPattern::LensFold) {

@@ -70,6 +70,10 @@ Vec3 creaseTangent(const Vec3& u_in, const Vec3& u_out, const Vec3& width) {
 
 }  // namespace
 
+double creaseGap(const FoldOptions& o, double section_radius_m, double ring_spacing_m) {
+  return std::min(o.crease_gap_ratio * section_radius_m, o.crease_gap_spacing_ratio * ring_spacing_m);
+}
+
 Placement Placement::fromAxis(const Vec3& origin, const Vec3& axis) {
   Placement p;
   p.origin = origin;
@@ -188,7 +192,8 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
   const double r1 = m.section_radius_m;
   const double kappa_round = 1.0 / r1;
   const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), r1);
-  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(r1, nc, 0.5 * o.crease_gap_ratio * r1));
+  const double gap = creaseGap(o, r1, m.length_m / (nr - 1));
+  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(r1, nc, 0.5 * gap));
   const int taper = std::max(1, std::min(o.taper_rings, per / 2));
   std::vector<Vec3> u(static_cast<size_t>(k));
   for (int s = 0; s < k; ++s) u[static_cast<size_t>(s)] = (v[static_cast<size_t>(s + 1)] - v[static_cast<size_t>(s)]).normalized();
@@ -303,7 +308,8 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   for (auto& q : v) q = p.origin + q.x() * p.e1 + q.y() * p.e2 + (q.z() + centre_offset_m) * p.e3;
   const double rs = m.section_radius_m;
   const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), rs);
-  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(rs, nn, 0.5 * o.crease_gap_ratio * rs));
+  const double gap = creaseGap(o, rs, poly.sideLength() / per);
+  const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(rs, nn, 0.5 * gap));
   const int taper = std::max(1, std::min(o.taper_rings, per / 2));
   auto radial = [&](double phi) { return Vec3(std::cos(phi) * p.e1 + std::sin(phi) * p.e2); };
   for (int i = 0; i < ns; ++i) {

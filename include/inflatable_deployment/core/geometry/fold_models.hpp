@@ -12,7 +12,7 @@
 ///   rings: k divides n_ring - 1, else ConfigError). Every ring is a section of Eq 1
 ///   (flattenedRing, chord-preserving) with the width along the fold axis e1 and the thickness in
 ///   the fold plane: interior rings use R2 (flattened_arc_radius_m, default 4 R1); fold rings are
-///   creases pressed flat down to a layer gap FoldOptions::crease_gap_ratio x R1; both end rings
+///   creases pressed flat down to a layer gap creaseGap() (0.2 R1, at most 0.12 x ring spacing); both end rings
 ///   stay round (a fixed base and a rigid tip body cannot change shape); the curvature is tapered
 ///   linearly over FoldOptions::taper_rings rings. The crease ring's frame bisects the two
 ///   segments (tangent = normalised sum of the segment directions).
@@ -53,7 +53,10 @@ namespace geometry {
 /// Fold-construction constants (parameters with defaults, not buried literals).
 struct FoldOptions {
   double crease_gap_ratio = 0.2;      ///< layer gap of a crease ring / section radius [-]
-  int taper_rings = 3;                ///< rings over which the section curvature is tapered
+  /// Cap of the crease gap / ring spacing [-]: a crease is a mitre, the layers at +-gap/2 stretch
+  /// the neighbouring edges by about (gap/2) sin(deflection/2) / spacing (<= 6 %).
+  double crease_gap_spacing_ratio = 0.12;
+  int taper_rings = 5;                ///< rings over which the section curvature is tapered (at most half a segment)
   double zfold_pitch_ratio = 3.0;     ///< z_fold stacking pitch / R1 when zfold_tilt_deg = 0 [-]
   double lens_max_height_m = 0.45;    ///< folded lens height budget [m]
   // IAE antenna layout (METHOD 1.5)
@@ -106,6 +109,9 @@ struct MemberGeometry {
   /// Nodes of each compartment's segment (tube / torus), used for Hinge::nodes_a/b.
   std::vector<IndexList> segment_nodes;
 };
+
+/// Layer gap of a crease ring: min(crease_gap_ratio R, crease_gap_spacing_ratio x ring spacing) [m].
+double creaseGap(const FoldOptions& options, double section_radius_m, double ring_spacing_m);
 
 /// Mesh resolution after refinement.
 int tubeRingCount(const MemberParams& member);       ///< (rings-1) r + 1

@@ -1,0 +1,233 @@
+// Standalone fold models: validation tube (METHOD 1.6), Z-folded tube, torus, lens. Closed,
+// outward-oriented compartments (divergence-theorem volumes against the analytic ones), fold
+// angles, strain bounds, contact-free folded meshes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+#include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+
+using namespace inflatable_deployment::core;
+
+namespace {
+
+Scenario single(const MemberParams& m) {
+  Scenario s;
+  s.name = "test";
+  s.materials["film"] = MembraneMaterial{};
+  s.members.push_back(m);
+  return s;
+}
+
+MemberParams validationTube(double arc_radius = 0.0) {
+  MemberParams t;
+  t.name = "tube";
+  t.type = MemberType::Tube;
+  t.material = "film";
+  t.length_m = 0.2;
+  t.section_radius_m = 0.012;
+  t.rings = 21;
+  t.nodes_per_ring = 12;
+  t.fold.pattern = FoldPattern::FoldInHalf;
+  t.fold.segments = 2;
+  t.fold.included_angle_deg = 40.0;
+  t.fold.flattened_arc_radius_m = arc_radius;
+  return t;
+}
+
+MemberParams torusParams(int refinement) {
+  MemberParams m;
+  m.name = "torus";
+  m.type = MemberType::Torus;
+  m.material = "film";
+  m.axis_radius_m = 3.625;
+  m.section_radius_m = 0.125;
+  m.rings = 24;
+  m.nodes_per_ring = 6;
+  m.refinement = refinement;
+  m.fold.pattern = FoldPattern::Zigzag;
+  m.fold.sides = 24;
+  m.fold.folded_axis_radius_m = 1.8;
+  return m;
+}
+
+MemberParams lensParams(int refinement) {
+  MemberParams m;
+  m.name = "lens";
+  m.type = MemberType::Lens;
+  m.material = "film";
+  m.aperture_m = 6.0;
+  m.focal_length_m = 7.5;
+  m.rings = 8;
+  m.nodes_per_ring = 24;
+  m.refinement = refinement;
+  m.fold.pattern = FoldPattern::LensFold;
+  return m;
+}
+
+/// Every compartment closed (volume invariant under translation) and equal to `exact` (the
+/// closed-form volume of the polyhedral mesh) to round-off.
+void expectClosedVolumes(const Assembly& a, const std::vector<double>& exact) {
+  ASSERT_EQ(a.compartments.size(), exact.size());
+  Positions shifted = a.unstressed;
+  shifted.colwise() += Vec3(0.37, -1.3, 2.1);
+  for (size_t c = 0; c < exact.size(); ++c) {
+    const double v = compartmentVolume(a, static_cast<int>(c), a.unstressed);
+    EXPECT_NEAR(v, exact[c], 1e-12 * exact[c]) << a.compartments[c].name;
+    EXPECT_NEAR(compartmentVolume(a, static_cast<int>(c), shifted), v, 1e-9 * v) << "open surface " << a.compartments[c].name;
+    Positions folded_shifted = a.folded;
+    folded_shifted.colwise() += Vec3(-0.5, 0.25, 0.75);
+    const double vf = compartmentVolume(a, static_cast<int>(c), a.folded);
+    EXPECT_GT(vf, 0.0) << "folded compartment inside out " << a.compartments[c].name;
+    EXPECT_NEAR(compartmentVolume(a, static_cast<int>(c), folded_shifted), vf, 1e-9 * v);
+  }
+}
+
+}  // namespace
+
+TEST(GeometryTube, ValidationTubeFoldInHalf) {
+  for (double arc : {0.0, 0.1}) {
+    Scenario s = single(validationTube(arc));
+    s.rigid_bodies.push_back(RigidBodyParams{"tip_column", "tube", "tip_ring", 0.0757, 0.005, 0.03});
+    const Assembly a = buildAssembly(s);
+    ASSERT_EQ(a.numNodes(), 21 * 12);
+    ASSERT_EQ(a.numTriangles(), 2 * 12 * 20);
+    ASSERT_EQ(a.compartments.size(), 2u);
+    EXPECT_EQ(a.compartments[0].name, "tube_0");
+    EXPECT_EQ(a.compartments[1].name, "tube_1");
+    ASSERT_EQ(a.hinges.size(), 1u);
+    const Hinge& h = a.hinges[0];
+    EXPECT_EQ(h.name, "tube_hinge_0");
+    EXPECT_NEAR(h.initial_included_angle_deg, 40.0, 1e-9);
+    EXPECT_EQ(h.ring.size(), 12u);
+    EXPECT_EQ(h.nodes_a.size(), 10u * 12u);
+    EXPECT_EQ(h.nodes_b.size(), 10u * 12u);
+    EXPECT_DOUBLE_EQ(h.section_radius_m, 0.012);
+    // Measured included angle between the two segment axes in the folded mesh.
+    auto centroid = [&](const IndexList& ring) {
+      Vec3 c = Vec3::Zero();
+      for (int id : ring) c += a.folded.col(id) / static_cast<double>(ring.size());
+      return c;
+    };
+    const Vec3 fold = centroid(h.ring), pa = centroid(h.ring_a), pb = centroid(h.ring_b);
+    EXPECT_NEAR(radToDeg(std::acos((pa - fold).normalized().dot((pb - fold).normalized()))), 40.0, 1e-9);
+    // Fixed round base ring at its unstressed position; rigid column on the round tip ring.
+    ASSERT_EQ(a.fixed_nodes.size(), 12u);
+    for (int id : a.fixed_nodes) EXPECT_EQ((a.folded.col(id) - a.unstressed.col(id)).norm(), 0.0);
+    ASSERT_EQ(a.rigid_bodies.size(), 1u);
+    EXPECT_EQ(a.rigid_bodies[0].nodes, a.members[0].rings.back());
+    EXPECT_DOUBLE_EQ(a.rigid_bodies[0].mass_kg, 0.0757);
+    const IndexList& tip = a.members[0].rings.back();
+    for (size_t j = 0; j < tip.size(); ++j) {
+      const double l0 = (a.unstressed.col(tip[j]) - a.unstressed.col(tip[(j + 5) % tip.size()])).norm();
+      const double l = (a.folded.col(tip[j]) - a.folded.col(tip[(j + 5) % tip.size()])).norm();
+      EXPECT_NEAR(l, l0, 1e-12);  // the tip ring is moved rigidly
+    }
+    // Closed, outward compartments: a prism of regular 12-gons, pi R^2 L with the polygon factor.
+    const double prism = 0.5 * 12 * 0.012 * 0.012 * std::sin(2.0 * kPi / 12) * 0.1;
+    expectClosedVolumes(a, {prism, prism});
+    EXPECT_NEAR(a.compartments[0].design_volume_m3, kPi * 0.012 * 0.012 * 0.1, 1e-15);
+    // Strain bound 0.08: the crease is a mitre whose layers at +-gap/2 (gap = 0.12 x 10 mm
+    // ring spacing) stretch the neighbouring edges by (gap/2) sin(70 deg) / 10 mm ~ 6 %; the
+    // round -> Eq 1 taper over 5 rings adds ~(Delta section / Delta z)^2 / 2 ~ 3 %.
+    const auto r = foldReports(a, 0.01);
+    printFoldReports(std::cout, r);
+    EXPECT_LT(r[0].strain.max_abs, 0.08);
+    // Contact-free: non-adjacent triangles farther apart than h* = 0.1 mm (1/12 of the 1.2 mm
+    // crease gap; the closest pairs are across the folded edges of the crease).
+    EXPECT_GT(r[0].min_distance_m, 0.1e-3);
+  }
+}
+
+TEST(GeometryTube, ZFoldAndRingConstraint) {
+  MemberParams t = validationTube();
+  t.fold.pattern = FoldPattern::ZFold;
+  t.fold.segments = 4;
+  t.rings = 21;
+  const Assembly a = buildAssembly(single(t));
+  EXPECT_EQ(a.compartments.size(), 4u);
+  EXPECT_EQ(a.hinges.size(), 3u);
+  EXPECT_EQ(a.caps.size(), 5u);
+  const double prism = 0.5 * 12 * 0.012 * 0.012 * std::sin(2.0 * kPi / 12) * 0.05;
+  expectClosedVolumes(a, {prism, prism, prism, prism});
+  // Segment 0 stays on the axis, the others tilt by asin(pitch / L_s): folded well past 90 deg.
+  for (const Hinge& h : a.hinges) EXPECT_LT(h.initial_included_angle_deg, 100.0);
+  const auto r = foldReports(a, 0.01);
+  printFoldReports(std::cout, r);
+  EXPECT_GT(r[0].min_distance_m, 0.1e-3);
+  // Fold lines must lie on rings.
+  t.fold.segments = 3;
+  EXPECT_THROW(buildAssembly(single(t)), ConfigError);
+  // Refinement multiplies rings-1 and nodes per ring.
+  t.fold.segments = 4;
+  t.refinement = 2;
+  const Assembly b = buildAssembly(single(t));
+  EXPECT_EQ(b.numNodes(), 41 * 24);
+  EXPECT_EQ(b.numTriangles(), 2 * 24 * 40);
+}
+
+TEST(GeometryTorus, VolumesStrainContact) {
+  for (int refinement : {1, 2}) {
+    const Assembly a = buildAssembly(single(torusParams(refinement)));
+    const int n = 24 * refinement, ns = 6 * refinement;
+    ASSERT_EQ(a.compartments.size(), 24u);
+    EXPECT_EQ(a.compartments[23].name, "torus_23");
+    EXPECT_EQ(a.hinges[0].name, "torus_hinge_0");
+    EXPECT_EQ(a.hinges[0].compartment_a, 23);
+    EXPECT_EQ(a.hinges[0].compartment_b, 0);
+    // Exact polyhedral torus: n sin(2 pi/n) R (ns/2) r^2 sin(2 pi/ns) (Pappus on the mesh).
+    const double exact = n * std::sin(2.0 * kPi / n) * 3.625 * 0.5 * ns * 0.125 * 0.125 * std::sin(2.0 * kPi / ns) / 24.0;
+    expectClosedVolumes(a, std::vector<double>(24, exact));
+    const double analytic = 2.0 * kPi * kPi * 3.625 * 0.125 * 0.125 / 24.0;
+    EXPECT_NEAR(a.compartments[0].design_volume_m3, analytic, 1e-15);
+    EXPECT_LT(std::abs(exact / analytic - 1.0), 1.0 - ns * std::sin(2.0 * kPi / ns) / (2.0 * kPi) + 0.01);
+    // Included angle at each fold point from Eqs 2-6: 180 - 2 theta in the side plane...
+    for (const Hinge& h : a.hinges) EXPECT_LT(h.initial_included_angle_deg, 90.0);
+    const auto r = foldReports(a, 0.05);
+    printFoldReports(std::cout, r);
+    // Strain bound 0.08: straight flattened sides replace the curved torus (edge lengths differ
+    // by r_s/R = 3.4 % between the inner and outer side) and each crease ring is tilted onto
+    // the intersection of the adjacent layer planes.
+    EXPECT_LT(r[0].strain.max_abs, 0.08);
+    EXPECT_LE(r[0].folded_envelope.radius_m, 2.0);
+    EXPECT_GT(r[0].min_distance_m, 0.5e-3);
+  }
+}
+
+TEST(GeometryLens, CountsVolumeStrainContact) {
+  for (int refinement : {1, 2}) {
+    const Assembly a = buildAssembly(single(lensParams(refinement)));
+    const int nr = 8 * refinement, n = 24 * refinement;
+    EXPECT_EQ(a.numNodes(), 2 + (2 * nr - 1) * n);
+    EXPECT_EQ(a.numTriangles(), 2 * n * (2 * nr - 1));
+    ASSERT_EQ(a.compartments.size(), 1u);
+    EXPECT_TRUE(a.caps.empty());
+    // Exact polyhedral lens: n sin(2 pi/n) x 2 x integral of rho z over the piecewise-linear
+    // meridian (Pappus on the mesh), against the paraboloid pi a^2 d.
+    const double ra = 3.0, f = 7.5, d = 36.0 / (16.0 * f);
+    double moment = 0.0;
+    for (int i = 0; i < nr; ++i) {
+      const double r0 = ra * i / nr, r1 = ra * (i + 1) / nr;
+      const double z0 = d - r0 * r0 / (4 * f), z1 = d - r1 * r1 / (4 * f);
+      moment += (r1 - r0) * (r0 * (2 * z0 + z1) + r1 * (z0 + 2 * z1)) / 6.0;
+    }
+    const double exact = 2.0 * n * std::sin(2.0 * kPi / n) * moment;  // reflector + canopy
+    expectClosedVolumes(a, {exact});
+    const double analytic = kPi * ra * ra * d;
+    EXPECT_NEAR(a.compartments[0].design_volume_m3, analytic, 1e-12);
+    // Discretisation: polygon factor (~1.1 % at n = 24) plus the chordal meridian.
+    EXPECT_LT(std::abs(exact / analytic - 1.0), 0.03);
+    const auto r = foldReports(a, 0.05);
+    printFoldReports(std::cout, r);
+    // The folded lens is shortened, never stretched: max tensile strain below 0.5 % (the mitred
+    // canopy offset adds at most offset / edge); compression is slack for the wrinkling model.
+    EXPECT_LT(r[0].strain.max_tensile, 0.005);
+    EXPECT_LE(r[0].folded_envelope.radius_m, 0.5 * 3.0 + 1e-9);
+    EXPECT_LE(r[0].folded_envelope.height_m, 0.45);
+    // Canopy nested 1 mm under the reflector: h* = 0.5 x canopy offset.
+    EXPECT_GT(r[0].min_distance_m, 0.5e-3);
+  }
+}
