@@ -1,6 +1,8 @@
 /// Self-contact time per step against mesh size (METHOD.md section 6): a sheet Z-folded into
-/// four stacked layers, compressed so that the layers are 0.9 h* apart (every node in contact),
-/// from 10^3 to 10^6 triangles, on 1 and 2 threads. The counter ns_per_triangle is the time of
+/// four stacked layers, from 10^3 to 10^6 triangles, on 1 and 2 threads. BM_ContactStep
+/// compresses the stack so that the layers are 0.9 h* apart (every node in contact, the worst
+/// case); BM_ContactStepFolded evaluates the folded configuration itself (layers 2 h* apart,
+/// no contact, every node a candidate of the side memory). The counter ns_per_triangle is the time of
 /// one ContactTerm::evaluate() (broad phase + narrow phase + accumulation) per triangle: a
 /// flat counter over the sizes means a log-log slope of 1.
 
@@ -47,30 +49,40 @@ Case& folded(int triangles) {
   return *c;
 }
 
-void BM_ContactStep(benchmark::State& state) {
+void runSteps(benchmark::State& state, bool compressed) {
   const int triangles = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   Case& c = folded(triangles);
+  const Positions& x = compressed ? c.compressed : c.model.assembly.folded;
   const int previous_threads = omp_get_max_threads();
   omp_set_num_threads(threads);
   Forces force = Forces::Zero(3, c.model.numNodes());
   ContactDiagnostics diagnostics;
-  c.term->evaluate(c.compressed, force, diagnostics);  // warm-up: buffers reach their size
+  c.term->evaluate(x, force, diagnostics);  // warm-up: buffers reach their size
   for (auto _ : state) {
     force.setZero();
-    benchmark::DoNotOptimize(c.term->evaluate(c.compressed, force, diagnostics));
+    benchmark::DoNotOptimize(c.term->evaluate(x, force, diagnostics));
   }
   omp_set_num_threads(previous_threads);
   const double num_triangles = c.model.assembly.numTriangles();
   state.counters["triangles"] = num_triangles;
   state.counters["active_contacts"] = diagnostics.active_contacts;
+  state.counters["candidate_pairs"] = diagnostics.candidate_pairs;
   state.counters["ns_per_triangle"] =
       benchmark::Counter(num_triangles * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+void BM_ContactStep(benchmark::State& state) { runSteps(state, true); }
+void BM_ContactStepFolded(benchmark::State& state) { runSteps(state, false); }
+
 }  // namespace
 
 BENCHMARK(BM_ContactStep)
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
+    ->ArgNames({"triangles", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactStepFolded)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
     ->ArgNames({"triangles", "threads"})
     ->UseRealTime()

@@ -97,13 +97,6 @@ double ContactTerm::compute(StepContext& ctx, Forces& force) {
   return evaluate(ctx.state.node_position, force, ctx.state.contact);
 }
 
-int ContactTerm::previousSide(int node, int triangle) const {
-  for (int m = memory_begin_[static_cast<std::size_t>(node)]; m < memory_begin_[static_cast<std::size_t>(node) + 1]; ++m) {
-    if (memory_triangle_[static_cast<std::size_t>(m)] == triangle) return memory_side_[static_cast<std::size_t>(m)];
-  }
-  return 0;
-}
-
 void ContactTerm::updateBoxes(const Positions& x) {
   const int num_triangles = static_cast<int>(triangles_.cols());
   const double band = parameters_.memory_band_m;
@@ -143,6 +136,8 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
       const Vec3 x_a = x.col(a);
       bool crossed = false;
       const std::size_t first_record = s.records.size();
+      int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
+      const int memory_end = memory_begin_[static_cast<std::size_t>(a) + 1];
       triangle_hash_.forEachBoxAt(x_a, [&](int t) {
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
         if (i == a || j == a || k == a) return;
@@ -154,8 +149,12 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
         const double distance = std::abs(p.signed_distance);
         if (distance >= band || !p.insideFootprint(kMemoryFootprintTolerance)) return;
-        // Side of the plane; exactly on it, the remembered side.
-        const int previous = previousSide(a, t);
+        // Side of the plane; exactly on it, the remembered side. Both the hash cell and the
+        // memory list run in increasing triangle order: one forward cursor finds the entry.
+        while (memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] < t) ++memory_cursor;
+        const int previous = memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] == t
+                                 ? memory_side_[static_cast<std::size_t>(memory_cursor)]
+                                 : 0;
         const int side = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (previous != 0 ? previous : 1));
         s.memory.push_back({a, t, static_cast<signed char>(side)});
         if (!p.insideFootprint(kFootprintTolerance)) return;

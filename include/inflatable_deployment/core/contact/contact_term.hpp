@@ -111,7 +111,6 @@ class ContactTerm : public ForceTerm {
   void nodeTrianglePass(const Positions& positions);
   void edgeEdgePass(const Positions& positions);
   void rebuildMemory();
-  int previousSide(int node, int triangle) const;
 
   ContactModel parameters_;
   Triangles triangles_;            ///< 3 x num_triangles (copied from the assembly)
