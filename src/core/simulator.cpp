@@ -47,7 +47,12 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   const Model& m = *model_;
   const IntegratorParams& params = m.scenario.integrator;
   if (params.threads < 0) throw ConfigError("integrator.threads", toText(params.threads), "0 (all cores) or a positive count");
-  threads_ = params.threads > 0 ? params.threads : std::max(1, omp_get_num_procs());
+  // Automatic: one thread per kTrianglesPerThread triangles, at most all cores. Below that the
+  // fork/join cost of the parallel loops exceeds the work they share (measured: the 480-triangle
+  // validation tube steps 14x slower on 2 threads of a loaded 2-core machine than on 1).
+  constexpr int kTrianglesPerThread = 20000;
+  threads_ = params.threads > 0 ? params.threads
+                                : std::max(1, std::min(omp_get_num_procs(), model_->numTriangles() / kTrianglesPerThread));
   stable_ = estimateStableTimeStep(m);
   choice_ = chooseTimeStep(params, stable_);
 
