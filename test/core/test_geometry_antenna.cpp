@@ -150,3 +150,48 @@ TEST(GeometryAntenna, StowageAndFoldQuality) {
   std::cout << "min non-adjacent distance " << d << " m (triangles " << pair.first << ", " << pair.second << ")\n";
   EXPECT_GT(d, 0.5e-3);
 }
+
+TEST(GeometryAntenna, ClosedCompartmentsAndJoints) {
+  const Assembly a = buildAssembly(antenna());
+  // Every compartment closed and outward: translation-invariant positive volume, unstressed
+  // volume = closed form of the polyhedral mesh (hexagonal prisms, polygonal torus, lens).
+  Positions shifted = a.unstressed;
+  shifted.colwise() += Vec3(1.0, -2.0, 0.5);
+  const double hexagon = 1.5 * std::sqrt(3.0) * 0.06 * 0.06;
+  const double torus_side = 24 * std::sin(2.0 * kPi / 24) * 3.625 * 1.5 * std::sqrt(3.0) * 0.125 * 0.125 / 24.0;
+  for (size_t c = 0; c < a.compartments.size(); ++c) {
+    const Compartment& comp = a.compartments[c];
+    const double v = compartmentVolume(a, static_cast<int>(c), a.unstressed);
+    EXPECT_NEAR(compartmentVolume(a, static_cast<int>(c), shifted), v, 1e-9 * v) << comp.name;
+    EXPECT_GT(compartmentVolume(a, static_cast<int>(c), a.folded), 0.0) << comp.name;
+    const MemberType type = a.members[comp.member].type;
+    if (type == MemberType::Tube) {
+      EXPECT_NEAR(v, hexagon * 8.0498 / 4.0, 1e-12) << comp.name;
+    }
+    if (type == MemberType::Torus) {
+      EXPECT_NEAR(v, torus_side, 1e-12) << comp.name;
+    }
+  }
+  // Hinges: tubes folded back (small included angle), torus hinges at the zigzag vertices.
+  for (const Hinge& h : a.hinges) {
+    EXPECT_GT(h.initial_included_angle_deg, 0.0);
+    EXPECT_LT(h.initial_included_angle_deg, 90.0) << h.name;
+  }
+  // Joint frames: base and torus joint of every tube.
+  for (const char* name : {"tube_1_base", "tube_2_torus", "tube_3_base"}) {
+    bool found = false;
+    for (const auto& j : a.joints) found = found || j.name == name;
+    EXPECT_TRUE(found) << name;
+  }
+  // Fixed base rings keep their unstressed positions.
+  for (int id : a.fixed_nodes) EXPECT_EQ((a.folded.col(id) - a.unstressed.col(id)).norm(), 0.0);
+  // Folded lengths of the joints (reported; cables are tension-only, ties stiff).
+  double tie_max = 0.0, cable_min = 1e9, cable_max = 0.0;
+  for (const auto& t : a.ties) tie_max = std::max(tie_max, (a.folded.col(t.node_a) - a.folded.col(t.node_b)).norm() / t.rest_length_m);
+  for (const auto& c : a.cables) {
+    const double r = (a.folded.col(c.node_a) - a.folded.col(c.node_b)).norm() / c.rest_length_m;
+    cable_min = std::min(cable_min, r);
+    cable_max = std::max(cable_max, r);
+  }
+  std::cout << "folded/rest: ties max " << tie_max << ", cables " << cable_min << " .. " << cable_max << "\n";
+}

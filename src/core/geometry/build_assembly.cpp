@@ -181,9 +181,27 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   MemberGeometry g_torus = geometry::torusUnstressed(*torus, up);
   MemberGeometry g_lens = geometry::lensUnstressed(*lens, up);
 
-  // Folded tubes: radial-plane Z-folds from the base circle out to r_tip.
+  // Folded torus at the bottom of the stowage (lowest node at z = 0), low vertices at the tube
+  // azimuths (vertex 0 on +x).
+  double vertex_low_z = 0.0;
+  double folded_axis_radius = big_r;
+  if (torus->fold.pattern == FoldPattern::Zigzag) {
+    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
+    const double lift = -g_torus.folded.row(2).minCoeff();
+    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), lift, g_torus);
+    vertex_low_z = lift - 0.5 * geometry::ZigzagPolygon{big_r, torus->fold.sides, torus->fold.folded_axis_radius_m, true}.height();
+    folded_axis_radius = torus->fold.folded_axis_radius_m;
+    if (torus->fold.sides % 3 != 0 || (torus->fold.sides / 3) % 2 != 0) {
+      throw ConfigError(torus->name + ".fold.sides", toText(torus->fold.sides), "a multiple of 6 (low vertices at the three tube azimuths)");
+    }
+  }
+  // Folded tubes: Z-folds in their radial plane (fold axis tangential) from the base circle to a
+  // tip inside the V of the torus low vertex; segment ends alternate between z = 0 and z = h,
+  // drifting outwards by d, the last segment reaching (r_tip, z_tip).
   std::vector<MemberGeometry> g_tubes;
-  double tube_top = 0.0, tube_bottom = 0.0;
+  double tube_top = 0.0;
+  const double r_tip = folded_axis_radius;
+  const double z_tip = vertex_low_z + o.tube_tip_above_vertex_m;
   for (size_t i = 0; i < 3; ++i) {
     const MemberParams& m = *tubes[i];
     if (std::abs(m.length_m - l_tube) > 1e-9) throw ConfigError(m.name + ".length_m", toText(m.length_m), "the same length for all tubes");
@@ -200,26 +218,25 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     const int k = m.fold.pattern == FoldPattern::ZFold ? m.fold.segments : 1;
     if (k > 1) {
       const double ls = m.length_m / k;
-      const double d = (o.tube_tip_folded_radius_m - rb) / k;
-      const double h = std::sqrt(std::max(0.0, ls * ls - d * d));
+      // Fixed point for the drift d: k-1 equal segments, the last one closing on the tip.
+      double d = (r_tip - rb) / k, h = ls, d_last = d;
+      for (int it = 0; it < 100; ++it) {
+        h = std::sqrt(std::max(0.0, ls * ls - d * d));
+        const double start_z = ((k - 1) % 2 == 1) ? h : 0.0;
+        const double dz = z_tip - start_z;
+        d_last = std::sqrt(std::max(0.0, ls * ls - dz * dz));
+        d = (r_tip - rb - d_last) / (k - 1);
+      }
       std::vector<Vec3> v;
-      for (int s = 0; s <= k; ++s) v.push_back(base + s * d * er + ((s % 2 == 1) ? h : 0.0) * Vec3::UnitZ());
+      for (int s = 0; s < k; ++s) v.push_back(base + s * d * er + ((s % 2 == 1) ? h : 0.0) * Vec3::UnitZ());
+      v.push_back(r_tip * er + z_tip * Vec3::UnitZ());
+      if (!(d > 0.0) || std::abs((v[k] - v[k - 1]).norm() - ls) > 1e-6 * ls) {
+        throw ConfigError(m.name + ".length_m", toText(m.length_m), "a tube long enough to Z-fold from the base circle to the folded torus");
+      }
       geometry::foldTube(m, o, v, ephi, g);
     }
     tube_top = std::max(tube_top, g.folded.row(2).maxCoeff());
-    tube_bottom = std::min(tube_bottom, g.folded.row(2).minCoeff());
     g_tubes.push_back(g);
-  }
-  // Folded torus around the tubes, lens above them.
-  if (torus->fold.pattern == FoldPattern::Zigzag) {
-    double tips_top = 0.0;
-    for (const auto& g : g_tubes) {
-      for (int id : g.rings.back()) tips_top = std::max(tips_top, g.folded(2, id));
-    }
-    // Fold about z = 0, then lift so the lowest crease clears the tube tips.
-    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
-    const double centre_z = tips_top + o.stowage_clearance_m - g_torus.folded.row(2).minCoeff();
-    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), centre_z, g_torus);
   }
   if (lens->fold.pattern == FoldPattern::LensFold) {
     geometry::foldLens(*lens, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), g_lens);
@@ -256,7 +273,6 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     as.cables.push_back(CableElement{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), area,
                                      sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
   }
-  (void)tube_bottom;
 }
 
 }  // namespace

@@ -16,15 +16,19 @@
 ///   r_base = 0); the lens rim in the torus plane, reflector vertex D^2/(16 f) above it, canopy
 ///   below. Joints are Tie links (each tube top ring node to its nearest torus node, rest length
 ///   = unstressed distance); cables from each reflector rim node to its nearest torus node.
-///   Folded (stowed) configuration, bottom to top:
+///   Folded (stowed) configuration:
+///   * torus: Eqs 2-6 zigzag at folded_axis_radius_m (1.8 m), lowest node at z = 0, low
+///     vertices at the tube azimuths (sides must be a multiple of 6).
 ///   * tubes: Z-folded in `segments` (4) in their radial plane, fold axis tangential; segment
-///     ends alternate between z = 0 and z = sqrt(L_s^2 - d^2), drifting outwards by
-///     d = (r_tip - r_base) / k per segment, tips at r_tip = FoldOptions::tube_tip_folded_radius_m.
-///     Base rings keep their unstressed (fixed) positions.
-///   * torus: Eqs 2-6 zigzag at folded_axis_radius_m (1.8 m) around the tubes, low vertices at
-///     the tube azimuths, lowest crease stowage_clearance_m above the tube tips.
+///     ends alternate between z = 0 and z = h = sqrt(L_s^2 - d^2) drifting outwards by d per
+///     segment; the last segment ends inside the V of the torus low vertex, at the folded axis
+///     radius and FoldOptions::tube_tip_above_vertex_m (0.2 m) above the vertex (d from a fixed
+///     point so every segment keeps L_s). Base rings keep their unstressed (fixed) positions.
 ///   * lens: folded (fold_models.hpp) above the tubes' top creases, stowage_clearance_m higher.
-///   Stowage at paper resolution: radius ~1.99 m (torus creases), height ~2.55 m.
+///   Stowage at paper resolution: radius 1.982 m (torus creases), height 2.373 m.
+///   Known limitation: the stowed joints are longer than their rest lengths (ties up to ~3.6 x,
+///   cables 2.5-4.4 x: the lens sits above the tubes while the torus is at the bottom), so
+///   tension-only cables and ties pull at t = 0; see the report of issue 3.
 
 #include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/geometry/fold_models.hpp"

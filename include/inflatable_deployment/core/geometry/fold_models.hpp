@@ -24,7 +24,8 @@
 ///   radius R about the placement axis; sections ordered by azimuth (axis tangent +e_phi), node m
 ///   at angle 2 pi m / n_s from the outward radial direction towards -axis. Folded (zigzag): the
 ///   axis is the polygon of Eqs 2-6 (ZigzagPolygon, vertex 0 low); sections at the vertices are
-///   creases, the others Eq 1 sections, width along the radial direction of the side.
+///   creases, the others Eq 1 sections, width along the radial direction of the side. A crease
+///   ring's width is the intersection line of the adjacent sides' layer planes (no twist).
 /// - **Lens** (1.3): reflector z = d - rho^2/(4 f) (d = D^2/(16 f), rim plane z = 0, vertex on
 ///   +axis), canopy its mirror image; rings at rho_i = (D/2) i / n_r, i = 1..n_r (ring n_r is the
 ///   shared rim), plus one apex node per surface. Folded (documented construction, see
@@ -61,7 +62,7 @@ struct FoldOptions {
   double lens_max_height_m = 0.45;    ///< folded lens height budget [m]
   // IAE antenna layout (METHOD 1.5)
   double base_circle_radius_m = 0.12; ///< tube bottoms on this circle about the base point [m]
-  double tube_tip_folded_radius_m = 1.5;  ///< folded tube tips at this distance from the axis [m]
+  double tube_tip_above_vertex_m = 0.2;   ///< folded tube tips this far above their torus low vertex, inside its V [m]
   double stowage_clearance_m = 0.03;  ///< vertical gaps between stowed members [m]
 };
 
