@@ -123,6 +123,23 @@ TEST(HingeForces, ZeroNetForceAndExactTorque) {
   EXPECT_LT((netTorque(f, x, nodes, Vec3::Zero()) - torque).norm(), 1e-10 * torque.norm());
 }
 
+TEST(HingeForces, AboutThePivotWithRingReactionGivesTheSameTorqueAndNoNetForce) {
+  Model model = foldedTube(40.0, 12, 5);
+  const Hinge& hinge = model.assembly.hinges[0];
+  const Positions& x = model.assembly.folded;
+  Vec3 pivot = Vec3::Zero();
+  for (int n : hinge.ring) pivot += x.col(n);
+  pivot /= hinge.ring.size();
+  const Vec3 torque(0.01, 0.16, -0.02);
+  Forces f = Forces::Zero(3, x.cols());
+  addTorqueAboutPivot(hinge.nodes_b, hinge.ring, pivot, x, model.node_mass, torque, f);
+  IndexList all = hinge.nodes_b;
+  all.insert(all.end(), hinge.ring.begin(), hinge.ring.end());
+  EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * f.cwiseAbs().sum());
+  EXPECT_LT((netTorque(f, x, all, pivot) - torque).norm(), 1e-12 * torque.norm());
+  EXPECT_LT((netTorque(f, x, all, Vec3::Zero()) - torque).norm(), 1e-11 * torque.norm());
+}
+
 TEST(HingeTerm, FoldedTubeAnglesMomentAndForces) {
   Model model = foldedTube(40.0, 12, 5);
   HingeTerm term(model);

@@ -57,8 +57,30 @@ void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Ei
   for (int i : nodes) out.col(i) += node_mass(i) * alpha.cross(x.col(i) - com);
 }
 
-HingeTerm::HingeTerm(const Model& model)
-    : enabled_(model.scenario.hinges.enabled),
+void addTorqueAboutPivot(const IndexList& nodes, const IndexList& reaction, const Vec3& pivot, const Positions& x,
+                         const Eigen::VectorXd& node_mass, const Vec3& torque, Forces& out) {
+  if (reaction.empty()) return;
+  Mat3 inertia = Mat3::Zero();
+  for (int i : nodes) {
+    const Vec3 r = x.col(i) - pivot;
+    inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+  }
+  if (!(inertia.trace() > 0.0)) return;
+  const Vec3 alpha = inertia.completeOrthogonalDecomposition().solve(torque);
+  Vec3 net = Vec3::Zero();
+  for (int i : nodes) {
+    const Vec3 f = node_mass(i) * alpha.cross(x.col(i) - pivot);
+    out.col(i) += f;
+    net += f;
+  }
+  // The pivot takes the reaction: equal shares on the ring whose centroid is the pivot.
+  const Vec3 share = -net / static_cast<double>(reaction.size());
+  for (int i : reaction) out.col(i) += share;
+}
+
+HingeTerm::HingeTerm(const Model& model, HingeTorqueDistribution distribution)
+    : distribution_(distribution),
+      enabled_(model.scenario.hinges.enabled),
       exponent_coefficient_(model.scenario.hinges.exponent_coefficient),
       ambient_pressure_pa_(model.scenario.gas.ambient_pressure_pa) {
   const Assembly& assembly = model.assembly;
@@ -100,8 +122,15 @@ double HingeTerm::compute(StepContext& ctx, Forces& force) {
     state.hinge_moment_nm[h] = moment;
     if (moment > 0.0 && g.axis.squaredNorm() > 0.0) {
       // +M n turns segment a towards b, -M n turns b towards a: the fold opens.
-      addTorqueAsNodalForces(hinge.nodes_a, state.node_position, ctx.model.node_mass, moment * g.axis, force);
-      addTorqueAsNodalForces(hinge.nodes_b, state.node_position, ctx.model.node_mass, -moment * g.axis, force);
+      const Positions& x = state.node_position;
+      if (distribution_ == HingeTorqueDistribution::HingeRing) {
+        const Vec3 pivot = centroid(hinge.ring, x);
+        addTorqueAboutPivot(hinge.nodes_a, hinge.ring, pivot, x, ctx.model.node_mass, moment * g.axis, force);
+        addTorqueAboutPivot(hinge.nodes_b, hinge.ring, pivot, x, ctx.model.node_mass, -moment * g.axis, force);
+      } else {
+        addTorqueAsNodalForces(hinge.nodes_a, x, ctx.model.node_mass, moment * g.axis, force);
+        addTorqueAsNodalForces(hinge.nodes_b, x, ctx.model.node_mass, -moment * g.axis, force);
+      }
     }
   }
   return 0.0;

@@ -42,17 +42,32 @@ HingeGeometry hingeGeometry(const Hinge& hinge, const Positions& x);
 void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Eigen::VectorXd& node_mass,
                             const Vec3& torque, Forces& out);
 
+/// Same torque, but rotating the nodes about `pivot` (the hinge ring centroid): f_i = m_i alpha x
+/// (x_i - p), alpha = I_p^-1 torque with the inertia about p; the resulting net force is taken
+/// back equally by the `reaction` nodes (the hinge ring, whose centroid is p, so they add no
+/// torque about p). Net force 0, net torque `torque`.
+void addTorqueAboutPivot(const IndexList& nodes, const IndexList& reaction, const Vec3& pivot, const Positions& x,
+                         const Eigen::VectorXd& node_mass, const Vec3& torque, Forces& out);
+
+/// How a segment's share of the hinge moment is spread over its nodes.
+enum class HingeTorqueDistribution {
+  SegmentCentreOfMass,  ///< rigid rotation of each segment about its own centre of mass (default)
+  HingeRing,            ///< rigid rotation about the hinge ring centroid, reaction on the ring
+};
+
 /// The Eq 11 hinge moments as a ForceTerm (External: the Simulator integrates their work).
 /// Writes hinge_included_angle_rad, hinge_deflection_rad, hinge_moment_nm every step (the
 /// moment is 0 when HingeParams::enabled is false). Pressures from state.compartment_pressure.
 class HingeTerm : public ForceTerm {
  public:
-  explicit HingeTerm(const Model& model);
+  explicit HingeTerm(const Model& model,
+                     HingeTorqueDistribution distribution = HingeTorqueDistribution::SegmentCentreOfMass);
   const char* name() const override { return "hinge"; }
   ForceKind kind() const override { return ForceKind::External; }
   double compute(StepContext& ctx, Forces& force) override;
 
  private:
+  HingeTorqueDistribution distribution_ = HingeTorqueDistribution::SegmentCentreOfMass;
   bool enabled_ = true;
   double exponent_coefficient_ = 3.12;
   double ambient_pressure_pa_ = 0.0;
