@@ -120,7 +120,7 @@ valve_schedule:                       # tubes and torus first, then the lens
 
 membrane: {wrinkling: true, slack_residual_factor: 0.001}
 hinges: {enabled: true, exponent_coefficient: 3.12}
-damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 0.0, stiffness_proportional_ratio: 0.0}
+damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_proportional_ratio: 2.0e-6}
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
 gravity: {enabled: false}
 integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 4.0, threads: 0}

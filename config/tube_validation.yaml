@@ -48,7 +48,7 @@ passages:
     area_m2: 4.5e-5                   # section area / 10
     discharge_coefficient: 0.6
     hinge: tube_hinge_0
-    closed_deflection_deg: 130.0
+    closed_deflection_deg: 120.0
     open_deflection_deg: 60.0
 
 valves:
@@ -67,7 +67,10 @@ valve_schedule:
 
 membrane: {wrinkling: true, slack_residual_factor: 0.001}
 hinges: {enabled: true, exponent_coefficient: 3.12}
-damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 0.0, stiffness_proportional_ratio: 0.0}
+damping:                              # light: the unfolding itself must not be damped out
+  mass_proportional_ratio: 0.05         # zeta at the reference frequency (c_i = 2 zeta omega_ref m_i)
+  reference_frequency_hz: 5.0           # about the unfolding rate of the halves
+  stiffness_proportional_ratio: 2.0e-6  # beta [s]: damps membrane vibration (zeta = beta omega / 2)
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
 gravity: {enabled: false}
 integrator:

@@ -160,51 +160,76 @@ void RunRecorder::trackMeasures(const State& state) {
   }
 }
 
+namespace {
+// Writes one block of complete lines with a single flush, so that a kill between two blocks
+// never leaves a partial line (the buffer is empty before each block).
+void writeBlock(std::ofstream& out, const std::ostringstream& block) {
+  const std::string text = block.str();
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.flush();
+}
+std::ostringstream blockStream() {
+  std::ostringstream out;
+  out << std::setprecision(10);
+  return out;
+}
+}  // namespace
+
 void RunRecorder::writeHistories(const State& state) {
   const double t = state.time_s;
   const Assembly& a = model_.assembly;
+  std::ostringstream compartments = blockStream();
   for (size_t c = 0; c < a.compartments.size() && c < state.compartment_pressure.size(); ++c) {
-    compartments_ << t << ',' << a.compartments[c].name << ',' << state.compartment_pressure[c] << ','
-                  << state.compartment_temperature[c] << ',' << state.compartment_gas_mass[c] << ','
-                  << state.compartment_volume[c] << ',' << state.compartment_mass_flow_in[c] << ','
-                  << state.compartment_mass_flow_out[c] << '\n';
+    compartments << t << ',' << a.compartments[c].name << ',' << state.compartment_pressure[c] << ','
+                 << state.compartment_temperature[c] << ',' << state.compartment_gas_mass[c] << ','
+                 << state.compartment_volume[c] << ',' << state.compartment_mass_flow_in[c] << ','
+                 << state.compartment_mass_flow_out[c] << '\n';
   }
-  compartments_.flush();
+  writeBlock(compartments_, compartments);
+  std::ostringstream hinges = blockStream();
   for (size_t h = 0; h < a.hinges.size() && h < state.hinge_included_angle_rad.size(); ++h) {
-    hinges_ << t << ',' << a.hinges[h].name << ',' << state.hinge_included_angle_rad[h] * 180.0 / kPi << ','
-            << state.hinge_deflection_rad[h] * 180.0 / kPi << ','
-            << (h < state.hinge_moment_nm.size() ? state.hinge_moment_nm[h] : 0.0) << '\n';
+    hinges << t << ',' << a.hinges[h].name << ',' << state.hinge_included_angle_rad[h] * 180.0 / kPi << ','
+           << state.hinge_deflection_rad[h] * 180.0 / kPi << ','
+           << (h < state.hinge_moment_nm.size() ? state.hinge_moment_nm[h] : 0.0) << '\n';
   }
-  hinges_.flush();
+  writeBlock(hinges_, hinges);
+  std::ostringstream nodes = blockStream();
   for (int n : tracked_nodes_) {
-    nodes_ << t << ' ' << n;
-    for (int k = 0; k < 3; ++k) nodes_ << ' ' << state.node_position(k, n);
-    for (int k = 0; k < 3; ++k) nodes_ << ' ' << state.node_velocity(k, n);
-    nodes_ << '\n';
+    nodes << t << ' ' << n;
+    for (int k = 0; k < 3; ++k) nodes << ' ' << state.node_position(k, n);
+    for (int k = 0; k < 3; ++k) nodes << ' ' << state.node_velocity(k, n);
+    nodes << '\n';
   }
-  nodes_.flush();
+  writeBlock(nodes_, nodes);
+  std::ostringstream tips = blockStream();
   for (const auto& m : a.members) {
     if (m.type != MemberType::Tube || m.rings.empty()) continue;
     const Vec3 tip = ringCentroid(state.node_position, m.rings.back());
-    tips_ << t << ',' << m.name << ',' << tip.x() << ',' << tip.y() << ',' << tip.z() << '\n';
+    tips << t << ',' << m.name << ',' << tip.x() << ',' << tip.y() << ',' << tip.z() << '\n';
   }
-  tips_.flush();
+  writeBlock(tips_, tips);
   const EnergyState& e = state.energy;
-  energy_ << t << ',' << e.kinetic << ',' << e.strain << ',' << e.contact << ',' << e.external_work << ',' << e.dissipated
-          << ',' << e.gas_internal << ',' << e.balance_relative_error << '\n';
-  energy_.flush();
-  contact_ << t << ',' << state.contact.active_contacts << ',' << state.contact.min_gap_m << ','
-           << state.contact.max_penetration_m << ',' << state.contact.total_crossings << '\n';
-  contact_.flush();
+  std::ostringstream energy = blockStream();
+  energy << t << ',' << e.kinetic << ',' << e.strain << ',' << e.contact << ',' << e.external_work << ',' << e.dissipated
+         << ',' << e.gas_internal << ',' << e.balance_relative_error << '\n';
+  writeBlock(energy_, energy);
+  std::ostringstream contact = blockStream();
+  contact << t << ',' << state.contact.active_contacts << ',' << state.contact.min_gap_m << ','
+          << state.contact.max_penetration_m << ',' << state.contact.total_crossings << '\n';
+  writeBlock(contact_, contact);
   trackMeasures(state);
-  for (const auto& m : last_measures_) members_ << t << ',' << m.name << ',' << m.measure << '\n';
-  members_.flush();
+  std::ostringstream members = blockStream();
+  for (const auto& m : last_measures_) members << t << ',' << m.name << ',' << m.measure << '\n';
+  writeBlock(members_, members);
 }
 
 void RunRecorder::writeFrame(const State& state) {
   char name[64];
   std::snprintf(name, sizeof(name), "frames/frame_%05d.vtp", frame_count_);
-  writeStateFrame(model_, state, directory_ + "/" + name);
+  // Written beside and renamed into place: an indexed frame is always complete.
+  const std::string frame = directory_ + "/" + name;
+  writeStateFrame(model_, state, frame + ".tmp");
+  if (std::rename((frame + ".tmp").c_str(), frame.c_str()) != 0) throw Error("cannot rename '" + frame + ".tmp'");
   frame_times_.push_back(state.time_s);
   ++frame_count_;
   // The series index, rewritten whole and renamed into place so that it is always complete.
