@@ -13,8 +13,12 @@
 ///   A derived h* below 1e-6 L_min (layers that touch) is refused with an InterpenetrationError
 ///   naming the closest pair.
 /// - Penalty stiffness k_contact [N/m]: k = E t of the stiffest membrane material (largest
-///   E x t over Assembly::materials). It is of the order of a membrane edge spring, so it does not
-///   lower the explicit stable time step much below the membrane's.
+///   E x t over Assembly::materials). It is of the order of a membrane edge spring: with the
+///   lumped node mass m ~ rho t L^2, omega = sqrt(k / m) ~ sqrt(E / rho) / L, so at the
+///   membrane's stable step dt = 0.866 h_alt / c (METHOD.md 7) omega dt ~ 0.866 (h_alt / L)
+///   sqrt(1 - nu^2) ~ 0.6 whatever the material and mesh size (0.8 for a node pressed from both
+///   sides): stable (< 2) with margin, the contact never sets the time step. (Measured in
+///   test_contact_simulator: energy books within 2.4 % during the impact, 0.5 % at rest.)
 /// - Contact damping: c = 2 damping_ratio sqrt(k m_A) [N s/m], m_A the mass of the node.
 /// - Memory band 1.5 h*: node-triangle pairs closer than this are remembered (with their side)
 ///   to count crossings, and the broad phase inflates every triangle box by it (and by the
