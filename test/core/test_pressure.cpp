@@ -227,3 +227,20 @@ TEST(Pressure, PressureWorkEqualsGasEnergyRemoved) {
   std::printf("[ figures  ] pressure work %.6f J vs -dU - P_amb dV %.6f J (rel. %.2e)\n", work, expected,
               work / expected - 1.0);
 }
+
+TEST(Pressure, CompartmentClampedAtItsMinimumVolumeCarriesNoLoad) {
+  const Cylinder cylinder = makeCylinder(0.05, 0.3);
+  GasModel gas = modelOf(cylinder.compartment, 0.0);
+  gas.initial_pressure_pa = 1e5;
+  gas.compartments[0].minimum_volume_m3 = 10.0;  // far above the real volume: clamped
+  PressureTerm term(gas);
+  Model model;
+  State state;
+  state.node_position = cylinder.x;
+  StepContext ctx{model, state, 0.0, 1e-6};
+  term.prepare(ctx);
+  Forces f = Forces::Zero(3, cylinder.x.cols());
+  term.compute(ctx, f);
+  EXPECT_GT(state.compartment_pressure[0], 0.0);
+  EXPECT_EQ(f.cwiseAbs().maxCoeff(), 0.0);
+}
