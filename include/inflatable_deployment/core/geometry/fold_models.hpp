@@ -28,10 +28,12 @@
 ///   ring's width is the intersection line of the adjacent sides' layer planes (no twist).
 /// - **Lens** (1.3): reflector z = d - rho^2/(4 f) (d = D^2/(16 f), rim plane z = 0, vertex on
 ///   +axis), canopy its mirror image; rings at rho_i = (D/2) i / n_r, i = 1..n_r (ring n_r is the
-///   shared rim), plus one apex node per surface. Folded (documented construction, see
-///   lensFoldedPositions): (1) nest: canopy nodes at their mirror partners on the reflector;
-///   (2) meridional fold: radii scaled by fold_ratio with a zigzag (alternating by ring) that
-///   returns part of the meridian length; (3) circumferential zigzag of `sides` = nodes per ring
+///   shared rim), plus one apex node per surface; MemberGeometry::rings lists the apex as a
+///   one-node ring: {apex}, reflector rings 1..n_r (rim), canopy rings n_r-1..1, {canopy apex}.
+///   Folded (foldLens): (1) nest: canopy nodes at their mirror partners on the reflector;
+///   (2) meridional fold: radii scaled by fold_ratio, with a zigzag along the axis alternating
+///   ring by ring that returns part of the meridian length (a fold at every ring, so
+///   meridional_folds is not used); the profile height is scaled by fold_ratio too; (3) circumferential zigzag of `sides` = nodes per ring
 ///   alternating offsets along the axis (each latitude circle becomes the zigzag polygon of
 ///   Eqs 2-6 at radius fold_ratio rho, its chords kept exactly when the height budget allows);
 ///   both amplitudes are scaled by one factor so the folded lens height stays below
