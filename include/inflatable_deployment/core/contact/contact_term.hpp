@@ -2,35 +2,46 @@
 /// @file contact_term.hpp
 /// Self-contact penalty force (METHOD.md section 6, Eqs 12-17) as a ForceTerm.
 ///
-/// Per step: (1) broad phase, a SpatialHash of every triangle's bounding box inflated by the
-/// memory band 1.5 h* and by the footprint tolerance (footprintBox(); cell about one and a
-/// half edge lengths, at least 3 x band); (2) narrow phase, per node A
-/// (in parallel over nodes) against every triangle IJK in A's cell that does not contain A:
-/// signed distance h = n . (x_A - x_I) and barycentric weights (w_I, w_J, w_K) of A's projection;
-/// (3) for a projection inside the triangle (barycentric tolerance
-/// ContactModel::kFootprintTolerance) and |h| < h*, the penalty
-///     f_A = k (h* - |h|) sign(h) n,   f_I = -w_I f_A,  f_J = -w_J f_A,  f_K = -w_K f_A
-/// (sum exactly zero: linear momentum conserved), with potential 1/2 k (h* - |h|)^2 per active
-/// pair, which compute() returns. A projection near an edge or vertex shared by several
-/// triangles (within the tolerance of each) is one contact: per node, the records are taken in
-/// decreasing order of their smallest weight and a record is dropped if a kept one (same side)
-/// holds every vertex whose weight exceeds the tolerance. These forces are exactly minus the gradient of that potential
-/// (the tilt of n does not change h to first order while the projection is inside).
-/// Optional edge-edge proximity (ContactParams::edge_edge): for two edges sharing no node whose
-/// closest points are interior to both and closer than h*, the same penalty along the
-/// separation, split by the segment parameters (1 - s, s) and (1 - t, t).
+/// Usage (session.cpp does this):
+/// @code
+///   for (auto& term : contact::makeContactTerms(*model)) simulator.addTerm(std::move(term));
+///   // throws contact::InterpenetrationError if the folded configuration is closer than h*
+/// @endcode
+///
+/// Per step:
+/// 1. Broad phase: a SpatialHash of every triangle's bounding box inflated by the memory band
+///    1.5 h* and by the footprint tolerance (footprintBox()); cell 1.5 x max(mean edge, 3 h*).
+/// 2. Narrow phase, per node A (in parallel over nodes) against every triangle IJK in A's cell
+///    that does not contain A: signed distance h = n . (x_A - x_I) and barycentric weights
+///    (w_I, w_J, w_K) of A's projection (Eqs 12-15).
+/// 3. For a projection inside the triangle (barycentric tolerance
+///    ContactModel::kFootprintTolerance) and |h| < h*, the penalty (Eqs 16-17)
+///        f_A = k (h* - |h|) sign(h) n,   f_I = -w_I f_A,  f_J = -w_J f_A,  f_K = -w_K f_A
+///    (sum zero: linear momentum conserved), potential 1/2 k (h* - |h|)^2 per active pair,
+///    returned by compute(). These forces are exactly minus the gradient of that potential (the
+///    tilt of n does not change h to first order while the projection is inside).
+/// 4. A projection near an edge or vertex shared by several triangles (within the tolerance of
+///    each) is one contact: per node, records are taken in decreasing order of their smallest
+///    weight, and one is dropped if a kept one (same side) holds every vertex whose weight
+///    exceeds the tolerance.
+/// 5. Optional edge-edge proximity (ContactParams::edge_edge): two edges sharing no node whose
+///    closest points are interior to both and closer than h* get the same penalty along the
+///    separation, split by the segment parameters (1 - s, s) and (1 - t, t).
 ///
 /// Side memory: every pair within the band with the projection inside the triangle (tolerance
-/// ContactModel::kMemoryFootprintTolerance) is remembered with its side; a node that is, this step, inside the footprint of a
-/// remembered triangle on the other side counts as a crossing (ContactDiagnostics::crossings,
-/// should stay 0).
+/// ContactModel::kMemoryFootprintTolerance) is remembered with its side; a node that is, this
+/// step, inside the footprint of a remembered triangle on the other side counts as a crossing
+/// (ContactDiagnostics::crossings, should stay 0).
 ///
 /// Determinism: each thread handles one contiguous range of nodes (static schedule) and writes
 /// its own record list; forces and energy are then accumulated serially in node order, so the
-/// result is identical for any thread count. Buffers grow only in the first steps.
+/// result is bit-identical for any thread count. Meshes below 4096 nodes run on one thread.
+/// Buffers grow only in the first steps (bufferGrowths() then stays constant).
 ///
 /// Contact damping (damping_ratio > 0) is a separate ContactDampingTerm (ForceKind::Dissipative)
-/// so that its work is booked as dissipation; makeContactTerms() returns both, in order.
+/// so that its work is booked as dissipation; makeContactTerms() returns both, in order. The
+/// ContactTerm copies what it needs from the Model; a ContactDampingTerm refers to its
+/// ContactTerm, which must outlive it.
 
 #include <memory>
 #include <vector>
