@@ -159,6 +159,8 @@ void buildCables(const Assembly& assembly, Model& model) {
   model.cables.bar_node.resize(2, num);
   model.cables.bar_rest_length.resize(num);
   model.cables.bar_axial_stiffness.resize(num);
+  model.cables.bar_folded_excess.setZero(num);
+  model.cables.closing_time_s = model.scenario.joints.closing_time_s;
   for (int c = 0; c < num; ++c) {
     const CableElement& cable = assembly.cables[c];
     const std::string key = "assembly.cables[" + toText(c) + "]";
@@ -171,6 +173,8 @@ void buildCables(const Assembly& assembly, Model& model) {
     model.cables.bar_node.col(c) << cable.node_a, cable.node_b;
     model.cables.bar_rest_length(c) = cable.rest_length_m;
     model.cables.bar_axial_stiffness(c) = cable.youngs_modulus_pa * cable.area_m2 / cable.rest_length_m;
+    model.cables.bar_folded_excess(c) =
+        std::max(0.0, (assembly.folded.col(cable.node_a) - assembly.folded.col(cable.node_b)).norm() - cable.rest_length_m);
     const double half_mass = 0.5 * cable.density_kg_m3 * cable.area_m2 * cable.rest_length_m;
     model.node_mass(cable.node_a) += half_mass;
     model.node_mass(cable.node_b) += half_mass;
@@ -183,6 +187,8 @@ void buildTies(const Assembly& assembly, const ModelOptions& options, Model& mod
   model.ties.bar_node.resize(2, num);
   model.ties.bar_rest_length.resize(num);
   model.ties.bar_axial_stiffness.resize(num);
+  model.ties.bar_folded_excess.setZero(num);
+  model.ties.closing_time_s = model.scenario.joints.closing_time_s;
   const Eigen::VectorXd& k_node = model.membrane.node_edge_stiffness;
   const double k_fallback = k_node.size() > 0 ? k_node.maxCoeff() : 0.0;
   for (int i = 0; i < num; ++i) {
@@ -197,6 +203,8 @@ void buildTies(const Assembly& assembly, const ModelOptions& options, Model& mod
     model.ties.bar_node.col(i) << tie.node_a, tie.node_b;
     model.ties.bar_rest_length(i) = tie.rest_length_m;
     model.ties.bar_axial_stiffness(i) = k;
+    model.ties.bar_folded_excess(i) =
+        std::max(0.0, (assembly.folded.col(tie.node_a) - assembly.folded.col(tie.node_b)).norm() - tie.rest_length_m);
   }
 }
 

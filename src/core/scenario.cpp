@@ -212,6 +212,10 @@ void ContactParams::validate(const std::string& key) const {
   requireNonNegative(key + ".damping_ratio", damping_ratio, "[-]");
 }
 
+void JointParams::validate(const std::string& key) const {
+  requireNonNegative(key + ".closing_time_s", closing_time_s, "[s]");
+}
+
 void GravityParams::validate(const std::string& key) const {
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(acceleration_m_s2[static_cast<size_t>(i)]))
@@ -293,6 +297,7 @@ void Scenario::validate() const {
   hinges.validate("hinges");
   damping.validate("damping");
   contact.validate("contact");
+  joints.validate("joints");
   gravity.validate("gravity");
   integrator.validate("integrator");
   output.validate("output");

@@ -311,6 +311,11 @@ Scenario convert(const YAML::Node& root) {
     c.finish();
   }
   {
+    MapReader j(r.child("joints"), "joints");
+    j.get("closing_time_s", s.joints.closing_time_s);
+    j.finish();
+  }
+  {
     MapReader g(r.child("gravity"), "gravity");
     g.get("enabled", s.gravity.enabled);
     g.get("acceleration_m_s2", s.gravity.acceleration_m_s2);

@@ -27,6 +27,7 @@
 /// hinges: {enabled: true}
 /// damping: {mass_proportional_ratio: 0.02, stiffness_proportional_ratio: 0.0}
 /// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false}
+/// joints: {closing_time_s: 0}
 /// gravity: {enabled: false, acceleration_m_s2: [0, 0, -9.81]}
 /// integrator: {time_step_s: 0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 0.5, threads: 0}
 /// output: {frame_interval_s: 0.01, history_interval_s: 0.001, tracked_nodes: [tip], dxf_times_s: []}
@@ -196,6 +197,15 @@ struct ContactParams {
   void validate(const std::string& key) const;
 };
 
+/// Joints (ties) and cables that the stowed layout leaves longer than their design length.
+/// Their rest length starts at the folded length and is drawn in linearly to the design length
+/// over closing_time_s (like lines payed in by the deployment mechanism), instead of snapping
+/// them taut at t = 0 with an enormous force. 0 = design length from t = 0.
+struct JointParams {
+  double closing_time_s = 0.0;               ///< [s]
+  void validate(const std::string& key) const;
+};
+
 struct GravityParams {
   bool enabled = false;
   std::array<double, 3> acceleration_m_s2{{0.0, 0.0, -9.81}};
@@ -239,6 +249,7 @@ struct Scenario {
   HingeParams hinges;
   DampingParams damping;
   ContactParams contact;
+  JointParams joints;
   GravityParams gravity;
   IntegratorParams integrator;
   OutputParams output;

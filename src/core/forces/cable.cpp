@@ -1,17 +1,23 @@
 #include "inflatable_deployment/core/forces/cable.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace inflatable_deployment {
 namespace core {
 
-double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force) {
+double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s) {
+  // Stowed bars longer than their design length are drawn in over closing_time_s.
+  const double excess_factor =
+      bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - time_s / bars.closing_time_s) : 0.0;
+  const bool closing = excess_factor > 0.0 && bars.bar_folded_excess.size() == bars.numBars();
   double energy = 0.0;
   for (int b = 0; b < bars.numBars(); ++b) {
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
     const Vec3 d = x.col(nb) - x.col(na);
     const double l = d.norm();
-    const double stretch = l - bars.bar_rest_length(b);
+    const double rest = bars.bar_rest_length(b) + (closing ? excess_factor * bars.bar_folded_excess(b) : 0.0);
+    const double stretch = l - rest;
     if ((tension_only && stretch <= 0.0) || !(l > 0.0)) continue;
     const double k = bars.bar_axial_stiffness(b);
     const Vec3 f = (k * stretch / l) * d;
@@ -23,7 +29,7 @@ double computeBarForces(const BarModel& bars, bool tension_only, const Positions
 }
 
 double CableTerm::compute(StepContext& ctx, Forces& force) {
-  return computeBarForces(ctx.model.cables, true, ctx.state.node_position, force);
+  return computeBarForces(ctx.model.cables, true, ctx.state.node_position, force, ctx.time_s);
 }
 
 }  // namespace core

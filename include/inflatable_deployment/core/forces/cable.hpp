@@ -12,7 +12,10 @@ namespace inflatable_deployment {
 namespace core {
 
 /// Adds the bar forces at x to force; returns the energy [J]. Serial (bars are few).
-double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force);
+/// Bar forces at time t [s]: rest length L0 + max(0, 1 - t / closing_time_s) x folded excess
+/// (JointParams). Returns the elastic energy [J] (time-dependent while closing: the mechanism
+/// drawing the lines in does work that the energy balance does not book).
+double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s = 1e300);
 
 class CableTerm : public ForceTerm {
  public:
