@@ -38,9 +38,10 @@ std::vector<MemberMeasures> measureMembers(const Model& model, const Positions& 
     m.name = member.name;
     m.type = member.type;
     if (member.type == MemberType::Tube) {
-      // Length of the polyline through the ring centroids, base to tip.
-      for (size_t r = 1; r < member.rings.size(); ++r)
-        m.tube_length_m += (ringCentroid(x, member.rings[r]) - ringCentroid(x, member.rings[r - 1])).norm();
+      // Deployed length: straight distance from the base-ring centroid to the tip-ring centroid
+      // (a Z-folded tube keeps its polyline length, so only the end-to-end distance tells).
+      if (member.rings.size() >= 2)
+        m.tube_length_m = (ringCentroid(x, member.rings.back()) - ringCentroid(x, member.rings.front())).norm();
       m.measure = m.tube_length_m;
     } else if (member.type == MemberType::Torus) {
       // Radial extent of the section nodes about the axis normal to the best-fit axis plane.

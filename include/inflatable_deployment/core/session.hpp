@@ -79,7 +79,7 @@ class DeploymentSession {
 struct MemberMeasures {
   std::string name;
   MemberType type = MemberType::Tube;
-  double tube_length_m = 0.0;            ///< tube: polyline length through the ring centroids [m]
+  double tube_length_m = 0.0;            ///< tube: distance base-ring centroid -> tip-ring centroid [m]
   double torus_outer_diameter_m = 0.0;   ///< torus: 2 x max distance of section nodes from the axis [m]
   double torus_inner_diameter_m = 0.0;   ///< torus: 2 x min distance [m]
   double lens_rms_error_m = 0.0;         ///< lens: RMS deviation of the reflector from its design paraboloid [m]
