@@ -95,6 +95,10 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME core_is_ros_free
     COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/test/check_core_ros_free.cmake)
 
+  # rosbag: record:=true of the launch file leaves a bag with every topic, and it replays.
+  add_test(NAME bag_record COMMAND ${PROJECT_SOURCE_DIR}/test/ros/bag_record.sh ${CATKIN_DEVEL_PREFIX}/setup.bash)
+  set_tests_properties(bag_record PROPERTIES TIMEOUT 120)
+
   find_package(rostest REQUIRED)
   file(GLOB IDP_ROS_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(launch ${IDP_ROS_TESTS})
