@@ -96,10 +96,11 @@ def main():
         fig, ax = plt.subplots(figsize=(7, 4))
         for name, s in sorted(tips.items()):
             ax.plot(s["time_s"], [1e3 * v for v in s["x_m"]], label=f"{name} x")
+            ax.plot(s["time_s"], [1e3 * v for v in s["y_m"]], ":", label=f"{name} y")
             ax.plot(s["time_s"], [1e3 * v for v in s["z_m"]], "--", label=f"{name} z")
         ax.set_xlabel("time [s]")
         ax.set_ylabel("tip coordinate [mm]")
-        ax.set_title(f"{title}: tip x and z")
+        ax.set_title(f"{title}: tip-ring centroid")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
         save(fig, os.path.join(out, "tip_coordinates.png"))

@@ -42,8 +42,10 @@ def read_vtp(path):
             points = values.reshape(-1, 3)
         elif owner == "Polys" and name == "connectivity":
             tris = values.astype(int).reshape(-1, 3)
-        elif owner == "CellData" and "NumberOfComponents" not in attrs:
-            cells[name] = values
+        elif owner == "CellData":
+            comps = re.search(r'NumberOfComponents="(\d+)"', attrs)
+            if comps is None or int(comps.group(1)) == 1:
+                cells[name] = values
     return points, tris, cells
 
 
@@ -76,7 +78,7 @@ def main():
     centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-6)
     vmax = max((np.abs(d[2].get(args.field, np.zeros(1))).max() for d in data), default=1.0) or 1.0
     tmp = tempfile.mkdtemp(prefix="idp_video_")
-    cmap = plt.get_cmap("viridis")
+    cmap = plt.get_cmap("plasma")
     light = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
     for i, (f, (pts, tris, cells)) in enumerate(zip(frames, data)):
         fig = plt.figure(figsize=(6.4, 4.8), dpi=100)
@@ -84,7 +86,7 @@ def main():
         tri_pts = pts[tris]
         normals = np.cross(tri_pts[:, 1] - tri_pts[:, 0], tri_pts[:, 2] - tri_pts[:, 0])
         norm = np.linalg.norm(normals, axis=1, keepdims=True)
-        shade = 0.45 + 0.55 * np.abs((normals / np.maximum(norm, 1e-30)) @ light)
+        shade = 0.6 + 0.4 * np.abs((normals / np.maximum(norm, 1e-30)) @ light)
         values = cells.get(args.field, np.zeros(len(tris)))
         colors = cmap(np.clip(values / vmax, 0, 1))
         colors[:, :3] *= shade[:, None]
