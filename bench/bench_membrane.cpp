@@ -11,6 +11,7 @@
 #include <memory>
 #include <random>
 
+#include "bench_common.hpp"
 #include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/model.hpp"
 
@@ -22,79 +23,9 @@
 #endif
 
 using namespace inflatable_deployment::core;
+using namespace inflatable_deployment::core::bench;
 
 namespace {
-
-Scenario filmScenario() {
-  Scenario s;
-  s.name = "bench_membrane";
-  MembraneMaterial film;
-  film.name = "film";
-  s.materials["film"] = film;
-  return s;
-}
-
-/// A square sheet of about `triangles` triangles, randomly perturbed (mixed taut/wrinkled/slack).
-struct Sheet {
-  std::shared_ptr<Model> model;
-  Positions x;
-};
-
-Sheet makeSheet(int triangles) {
-  const int n = std::max(1, static_cast<int>(std::lround(std::sqrt(triangles / 2.0))));
-  const Scenario s = filmScenario();
-  Assembly a;
-  a.unstressed.resize(3, (n + 1) * (n + 1));
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) a.unstressed.col(j * (n + 1) + i) = Vec3(1.0 * i / n, 1.0 * j / n, 0.0);
-  a.triangles.resize(3, 2 * n * n);
-  int k = 0;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const int p = j * (n + 1) + i;
-      a.triangles.col(k++) << p, p + 1, p + n + 2;
-      a.triangles.col(k++) << p, p + n + 2, p + n + 1;
-    }
-  a.folded = a.unstressed;
-  a.triangle_member = Eigen::VectorXi::Zero(a.triangles.cols());
-  a.materials.push_back(s.materials.at("film"));
-  MemberMesh member;
-  member.name = "sheet";
-  a.members.push_back(member);
-  Sheet sheet;
-  sheet.model = std::make_shared<Model>(buildModel(s, a));
-  sheet.x = a.unstressed * 1.001;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-1e-4 / n, 1e-4 / n);
-  for (int i = 0; i < sheet.x.cols(); ++i) sheet.x.col(i) += Vec3(u(rng), u(rng), u(rng));
-  return sheet;
-}
-
-/// The bare edge-spring loop: unique edges, k (l - L) / l, serial scatter.
-struct EdgeSprings {
-  Eigen::Matrix2Xi edge_node;
-  Eigen::VectorXd edge_rest_length, edge_stiffness;
-  explicit EdgeSprings(const Model& model) {
-    edge_node = uniqueEdges(model.assembly.triangles);
-    edge_rest_length.resize(edge_node.cols());
-    edge_stiffness.setConstant(edge_node.cols(), 1e5);
-    for (int e = 0; e < edge_node.cols(); ++e)
-      edge_rest_length(e) = (model.assembly.unstressed.col(edge_node(1, e)) - model.assembly.unstressed.col(edge_node(0, e))).norm();
-  }
-  double compute(const Positions& x, Forces& f) const {
-    double energy = 0.0;
-    for (int e = 0; e < edge_node.cols(); ++e) {
-      const int a = edge_node(0, e), b = edge_node(1, e);
-      const Vec3 d = x.col(b) - x.col(a);
-      const double l = d.norm(), s = l - edge_rest_length(e);
-      const Vec3 fa = (edge_stiffness(e) * s / l) * d;
-      f.col(a) += fa;
-      f.col(b) -= fa;
-      energy += 0.5 * edge_stiffness(e) * s * s;
-    }
-    return energy;
-  }
-};
 
 void runMembrane(benchmark::State& st, const Model& model, const Positions& x) {
   omp_set_num_threads(static_cast<int>(st.range(1)));
@@ -144,13 +75,6 @@ BENCHMARK(BM_MembraneSheet)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}
 BENCHMARK(BM_EdgeSpringReferenceSheet)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 #ifdef IDP_BENCH_ANTENNA
-/// The package root, from this file's path (.../bench/bench_membrane.cpp).
-std::string sourceDir() {
-  const std::string file = __FILE__;
-  const size_t cut = file.rfind("/bench/");
-  return cut == std::string::npos ? std::string(".") : file.substr(0, cut);
-}
-
 /// The IAE antenna at paper resolution x refinement, folded configuration.
 void BM_MembraneAntenna(benchmark::State& st) {
   static std::map<int, std::shared_ptr<Model>> cache;
