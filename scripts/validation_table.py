@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Tables of docs/VALIDATION.md from the runs under out/validation/ (scripts/validate)."""
+import csv
+import json
+import os
+import sys
+
+
+def first_time(path, key, column, predicate):
+    try:
+        with open(path) as f:
+            for row in csv.DictReader(f):
+                if key(row) and predicate(float(row[column])):
+                    return float(row["time_s"])
+    except (OSError, ValueError, KeyError):
+        pass
+    return None
+
+
+def fmt(v, spec=".4g"):
+    return "n/a" if v is None else format(v, spec)
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else "out/validation"
+    runs = sorted(d for d in os.listdir(root) if os.path.exists(os.path.join(root, d, "summary.json")))
+    print("| run | nodes | triangles | dt [s] | steps | wall [s] | included angle [deg] | t(175 deg) [s] | passage opened [s] | P bottom / top [kPa gauge] | tip z final [mm] | crossings | energy balance |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for run in runs:
+        d = os.path.join(root, run)
+        s = json.load(open(os.path.join(d, "summary.json")))
+        if not s["scenario"].startswith("tube"):
+            continue
+        h = next(iter(s["hinges"].values()))
+        t175 = first_time(os.path.join(d, "hinges.csv"), lambda r: True, "included_angle_deg", lambda a: a >= 175.0)
+        opened = next(iter(s["passages"].values()))["opened_at_s"]
+        comps = list(s["compartments"].values())
+        tip = None
+        with open(os.path.join(d, "tips.csv")) as f:
+            for row in csv.DictReader(f):
+                tip = float(row["z_m"]) * 1e3
+        print(f"| {run} | {s['nodes']} | {s['triangles']} | {s['time_step_s']:.3g} | {s['steps']} | {s['wall_time_s']:.1f} | "
+              f"{h['initial_included_angle_deg']:.1f} -> {h['final_included_angle_deg']:.1f} | {fmt(t175)} | {fmt(opened)} | "
+              f"{comps[0]['final_gauge_pressure_pa'] / 1e3:.2f} / {comps[1]['final_gauge_pressure_pa'] / 1e3:.2f} | {fmt(tip, '.1f')} | "
+              f"{s['crossings']} | {100 * s['energy_balance_relative_error']:.2f} % |")
+    for run in runs:
+        d = os.path.join(root, run)
+        s = json.load(open(os.path.join(d, "summary.json")))
+        if s["scenario"] != "iae_antenna":
+            continue
+        print(f"\nantenna ({run}): {s['status']}, {s['simulated_time_s']:.3f} s simulated in {s['wall_time_s']:.1f} s wall, "
+              f"{s['steps']} steps, energy balance {100 * s['energy_balance_relative_error']:.2f} %, crossings {s['crossings']}\n")
+        print("| member | measure | design | deployed at [s] |")
+        print("|---|---|---|---|")
+        for name, m in s["members"].items():
+            if m["type"] == "tube":
+                print(f"| {name} | length {m['deployed_length_m']:.4f} m | {m['design_length_m']:.4f} m | {fmt(m['deployed_at_s'])} |")
+            elif m["type"] == "torus":
+                print(f"| {name} | outer / inner diameter {m['outer_diameter_m']:.4f} / {m['inner_diameter_m']:.4f} m | "
+                      f"{m['design_outer_diameter_m']:.4f} / {m['design_inner_diameter_m']:.4f} m | {fmt(m['deployed_at_s'])} |")
+            else:
+                print(f"| {name} | RMS error {m['rms_surface_error_m']:.4g} m, best-fit f {m['best_fit_focal_length_m']:.4g} m | "
+                      f"f {m['design_focal_length_m']:.4g} m | {fmt(m['deployed_at_s'])} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
