@@ -1,13 +1,15 @@
 // The full Simulator step and each force term, per triangle, against the bare edge-spring loop
 // measured in the same run (docs/PERFORMANCE.md):
 //   BM_AntennaStep/r/threads   DeploymentSession::step() of config/iae_antenna.yaml with every
-//                              member at refinement r (1 = paper resolution, 1152 triangles);
+//                              member at refinement r (1 = paper resolution, 1152 triangles),
+//                              steps 6..25 of the run (6..11 on 2 threads) in every repetition;
 //                              counters: ns per triangle of the step and of each term (from the
 //                              Simulator profile, prepare + compute + finish), the bare loop,
 //                              ratio = step / bare loop, dt, steps_per_s, real-time factor
 //                              rtf = simulated seconds per wall second.
 //   BM_AntennaTerm_<term>/r    one term alone (prepare + compute + finish) on a state a few steps
-//                              into the run, 1 thread.
+//                              into the run, 1 thread (positions frozen; the pressure term's gas
+//                              keeps filling through the open valves from call to call).
 //   BM_SheetStep/T/threads     a flat sheet of T triangles, membrane + contact (+ the built-ins).
 //   BM_EdgeSpringLoop*         the bare loop itself, as a benchmark row.
 //   BM_BulletAntenna/r         the same antenna mesh as one Bullet btSoftBody (pressure kPR,
@@ -27,6 +29,7 @@
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/forces/hinge.hpp"
 #include "inflatable_deployment/core/forces/pressure.hpp"
+#include "inflatable_deployment/core/gas/valve_commands.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/scenario_loader.hpp"
 #include "inflatable_deployment/core/session.hpp"
@@ -43,7 +46,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr int kWarmupSteps = 10;  // contact memory and buffers reach their size
+constexpr int kWarmupSteps = 5;        // contact memory and buffers reach their size
+constexpr int kAntennaSteps = 20;      // timed steps per repetition (1 thread): steps 6..25 of the run
+constexpr int kAntennaSteps2 = 6;      // the same with 2 threads (slow on a loaded machine)
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -83,11 +88,16 @@ void stepCounters(benchmark::State& st, double wall_s, double steps, double tria
 DeploymentSession& antennaSession(int refinement, int threads) {
   static std::map<std::pair<int, int>, std::unique_ptr<DeploymentSession>> cache;
   std::unique_ptr<DeploymentSession>& s = cache[{refinement, threads}];
-  if (!s) {
-    s = std::make_unique<DeploymentSession>(antennaScenario(refinement, threads));
-    for (int i = 0; i < kWarmupSteps; ++i) s->step();
-  }
+  if (!s) s = std::make_unique<DeploymentSession>(antennaScenario(refinement, threads));
   return *s;
+}
+
+/// Back to the folded start, then kWarmupSteps steps: every measurement of the antenna starts at
+/// the same step of the run (the gas sub-step count grows as the compartments fill, so the
+/// cost of a step depends on how far into the run it is).
+void restart(DeploymentSession& session) {
+  session.reset();
+  for (int i = 0; i < kWarmupSteps; ++i) session.step();
 }
 
 void BM_AntennaStep(benchmark::State& st) {
@@ -99,6 +109,7 @@ void BM_AntennaStep(benchmark::State& st) {
     st.SkipWithError(e.what());
     return;
   }
+  restart(*session);
   const std::vector<TermProfile> before = session->profile();
   long long steps = 0;
   const auto start = Clock::now();
@@ -117,9 +128,15 @@ void BM_AntennaStep(benchmark::State& st) {
                bareLoopSeconds(session->model(), session->state().node_position));
 }
 BENCHMARK(BM_AntennaStep)
-    ->ArgsProduct({{1, 2, 4, 8}, {1, 2}})
+    ->ArgsProduct({{1, 2, 4, 8}, {1}})
     ->ArgNames({"r", "threads"})
-    ->MinTime(0.3)
+    ->Iterations(kAntennaSteps)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AntennaStep)
+    ->ArgsProduct({{1, 2, 4, 8}, {2}})
+    ->ArgNames({"r", "threads"})
+    ->Iterations(kAntennaSteps2)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
@@ -149,7 +166,10 @@ AntennaSim& antennaSim(int refinement) {
   for (auto& term : contact::makeContactTerms(*a->model)) a->sim->addTerm(std::move(term));
   a->sim->reset(a->state);
   initializeGasState(p->gasModel(), a->state.node_position, a->state);
-  for (int i = 0; i < kWarmupSteps; ++i) a->sim->step(a->state);
+  for (int i = 0; i < kWarmupSteps; ++i) {
+    applyValveSchedule(p->gasModel(), a->state, a->state.time_s, a->sim->timeStep().step_s);  // as the session does
+    a->sim->step(a->state);
+  }
   return *a;
 }
 
@@ -174,6 +194,17 @@ void BM_AntennaTerm(benchmark::State& st, std::string name) {
   const double triangles = a.model->numTriangles();
   st.counters["triangles"] = triangles;
   st.counters["ns_per_triangle"] = nsPerTriangle(triangles);
+  if (name == "pressure") st.counters["gas_substeps"] = a.state.gas_substeps;
+  // the bare loop right after, same positions: a ratio that the machine's load affects less
+  const double term_s = secondsPerCall(
+      [&] {
+        term->prepare(ctx);
+        force.setZero();
+        benchmark::DoNotOptimize(term->compute(ctx, force));
+        term->finish(ctx);
+      },
+      0.01);
+  st.counters["ratio"] = term_s / bareLoopSeconds(*a.model, a.state.node_position);
 }
 
 void BM_EdgeSpringLoopAntenna(benchmark::State& st) {
@@ -304,7 +335,10 @@ void BM_BulletAntenna(benchmark::State& st) {
     ++steps;
   }
   const double bullet_step_s = secondsSince(start) / static_cast<double>(steps);
-  const double ours_step_s = secondsPerCall([&] { ours.step(); }, 0.05);
+  restart(ours);  // the same steps as BM_AntennaStep
+  const auto ours_start = Clock::now();
+  for (int i = 0; i < kAntennaSteps; ++i) ours.step();
+  const double ours_step_s = secondsSince(ours_start) / kAntennaSteps;
   st.counters["triangles"] = ours.model().numTriangles();
   st.counters["ns_per_triangle"] = nsPerTriangle(ours.model().numTriangles());
   st.counters["dt_us"] = 1e6 * ours.timeStep();
@@ -313,7 +347,8 @@ void BM_BulletAntenna(benchmark::State& st) {
   st.counters["ours_over_bullet"] = bullet_step_s / ours_step_s;
   st.counters["clusters"] = b->body->clusterCount();
 }
-BENCHMARK(BM_BulletAntenna)->ArgsProduct({{1, 2, 4, 8}})->ArgNames({"r"})->MinTime(0.3)->UseRealTime()->Unit(benchmark::kMicrosecond);
+// r = 8 (76,416 clusters) crashes inside Bullet 3.24 (segmentation fault), so up to r = 4.
+BENCHMARK(BM_BulletAntenna)->ArgsProduct({{1, 2, 4}})->ArgNames({"r"})->MinTime(0.3)->UseRealTime()->Unit(benchmark::kMicrosecond);
 #endif
 
 }  // namespace
@@ -331,7 +366,7 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("BM_AntennaTerm_" + name).c_str(), BM_AntennaTerm, name)
         ->ArgsProduct({{1, 2, 4, 8}})
         ->ArgNames({"r"})
-        ->MinTime(0.1)
+        ->MinTime(0.05)
         ->UseRealTime()
         ->Unit(benchmark::kMicrosecond);
   }
