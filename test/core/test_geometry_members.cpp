@@ -130,15 +130,18 @@ TEST(GeometryTube, ValidationTubeFoldInHalf) {
     const double prism = 0.5 * 12 * 0.012 * 0.012 * std::sin(2.0 * kPi / 12) * 0.1;
     expectClosedVolumes(a, {prism, prism});
     EXPECT_NEAR(a.compartments[0].design_volume_m3, kPi * 0.012 * 0.012 * 0.1, 1e-15);
-    // Strain bound 0.08: the crease is a mitre whose layers at +-gap/2 (gap = 0.12 x 10 mm
-    // ring spacing) stretch the neighbouring edges by (gap/2) sin(70 deg) / 10 mm ~ 6 %; the
-    // round -> Eq 1 taper over 5 rings adds ~(Delta section / Delta z)^2 / 2 ~ 3 %.
+    // Tension (what springs back at the first step) below 4 %: the crease is bent about its outer
+    // layer, which keeps its length; the round -> Eq 1 taper over the 7 end rings adds ~3 %
+    // (measured 2.9 %; it was 6.3 % with the centred mitre). The inner layer of the crease is
+    // shortened by about gap sin(70 deg) / ring spacing = 3 mm x 0.94 / 10 mm (measured 24 %):
+    // compression, which the wrinkling model carries as slack, so it is bounded separately.
     const auto r = foldReports(a, 0.01);
     printFoldReports(std::cout, r);
-    EXPECT_LT(r[0].strain.max_abs, 0.08);
-    // Contact-free: non-adjacent triangles farther apart than h* = 0.1 mm (1/12 of the 1.2 mm
-    // crease gap; the closest pairs are across the folded edges of the crease).
-    EXPECT_GT(r[0].min_distance_m, 0.1e-3);
+    EXPECT_LT(r[0].strain.max_tensile, 0.04);
+    EXPECT_LT(r[0].strain.max_compressive, 0.3);
+    // Contact-free: non-adjacent triangles well apart (measured 0.55 mm; the closest pairs are
+    // across the folded edges of the 3 mm crease).
+    EXPECT_GT(r[0].min_distance_m, 0.3e-3);
   }
 }
 

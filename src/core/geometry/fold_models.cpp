@@ -74,6 +74,10 @@ double creaseGap(const FoldOptions& o, double section_radius_m, double ring_spac
   return std::min(o.crease_gap_ratio * section_radius_m, o.crease_gap_spacing_ratio * ring_spacing_m);
 }
 
+double tubeCreaseGap(const FoldOptions& o, double section_radius_m, double ring_spacing_m) {
+  return std::min(o.tube_crease_gap_ratio * section_radius_m, o.tube_crease_gap_spacing_ratio * ring_spacing_m);
+}
+
 Placement Placement::fromAxis(const Vec3& origin, const Vec3& axis) {
   Placement p;
   p.origin = origin;
@@ -192,9 +196,13 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
   const double r1 = m.section_radius_m;
   const double kappa_round = 1.0 / r1;
   const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), r1);
-  const double gap = creaseGap(o, r1, m.length_m / (nr - 1));
+  const double gap = tubeCreaseGap(o, r1, m.length_m / (nr - 1));
   const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(r1, nc, 0.5 * gap));
-  const int taper = std::max(1, std::min(o.taper_rings, per / 2));
+  // Crease taper first (short: the crease section is only somewhat thinner than the Eq 1 one), the
+  // end taper takes the rest of the segment (a long round -> Eq 1 transition keeps the folded
+  // strain small). Both scale with the refinement.
+  const int crease_taper = std::max(1, std::min(static_cast<int>(std::lround(o.tube_crease_taper_fraction * per)), per / 2));
+  const int end_taper = std::max(1, per - crease_taper);
   std::vector<Vec3> u(static_cast<size_t>(k));
   for (int s = 0; s < k; ++s) u[static_cast<size_t>(s)] = (v[static_cast<size_t>(s + 1)] - v[static_cast<size_t>(s)]).normalized();
   for (int i = 1; i < nr; ++i) {
@@ -205,8 +213,9 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
     const int d_round = std::min(i, nr - 1 - i);
     int d_crease = nr;
     for (int c = 1; c < k; ++c) d_crease = std::min(d_crease, std::abs(i - c * per));
-    const double kappa = (d_crease <= d_round) ? taperedCurvature(kappa_crease, kappa_flat, d_crease, taper)
-                                               : taperedCurvature(kappa_round, kappa_flat, d_round, taper);
+    const double kappa = (d_crease < crease_taper && d_crease <= d_round)
+                             ? taperedCurvature(kappa_crease, kappa_flat, d_crease, crease_taper)
+                             : taperedCurvature(kappa_round, kappa_flat, d_round, end_taper);
     Vec3 tangent = u[static_cast<size_t>(s)];
     Vec3 width = width_dir;
     const bool crease = q == 0 && s > 0;
@@ -217,12 +226,29 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
       width = creaseLine(width_dir, ua, width_dir, ub);
     }
     if (i == nr - 1) tangent = u[static_cast<size_t>(k - 1)];
-    placeRing(flattenedRing(r1, nc, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded, crease);
+    const Eigen::Matrix2Xd section = flattenedRing(r1, nc, kappa);
+    Vec3 ring_centre = centre;
+    if (crease) {
+      // Bent about the outer layer: the crease section is moved towards the inside of the fold by
+      // its half-thickness, so the outer layer runs through the fold vertex (its edges keep their
+      // length, as the outer face of a folded sheet does) and the inner layer takes up the length
+      // difference in compression (slack, wrinkled), instead of a centred mitre that stretches the
+      // outer layer by (gap/2) sin(deflection/2) / ring spacing.
+      const Vec3& ua = u[static_cast<size_t>(s - 1)];
+      const Vec3& ub = u[static_cast<size_t>(s)];
+      Vec3 inward = ub - ua;
+      inward -= inward.dot(width.normalized()) * width.normalized();
+      if (inward.norm() > 1e-12) ring_centre += section.row(1).cwiseAbs().maxCoeff() * inward.normalized();
+    }
+    placeRing(section, ring_centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded, crease);
   }
-  for (auto& h : g.hinges) {
-    const int c = h.ring / per;
-    h.included_angle_deg = includedAngleDeg(v[static_cast<size_t>(c - 1)], v[static_cast<size_t>(c)], v[static_cast<size_t>(c + 1)]);
-  }
+  // Included angle between ring centroids, the measure HingeTerm uses.
+  auto centroid = [&](int ring) {
+    Vec3 c = Vec3::Zero();
+    for (int id : g.rings[static_cast<size_t>(ring)]) c += g.folded.col(id);
+    return Vec3(c / static_cast<double>(g.rings[static_cast<size_t>(ring)].size()));
+  };
+  for (auto& h : g.hinges) h.included_angle_deg = includedAngleDeg(centroid(h.ring_a), centroid(h.ring), centroid(h.ring_b));
 }
 
 // ------------------------------------------------------------------------------------------
@@ -497,9 +523,19 @@ MemberGeometry buildStandaloneMember(const MemberParams& m, const FoldOptions& o
     case MemberType::Tube: {
       MemberGeometry g = tubeUnstressed(m, p);
       if (m.fold.pattern == FoldPattern::ZFold || m.fold.pattern == FoldPattern::FoldInHalf) {
-        std::vector<Vec3> v = tubeFoldPolylineLocal(m, o);
-        for (auto& q : v) q = p.toGlobal(q);
-        foldTube(m, o, v, p.e1, g);
+        // fold_in_half: the crease centroid sits inside the polyline vertex (bent about the outer
+        // layer), so the polyline's deflection is corrected until the measured included angle is
+        // the requested one (a few fixed-point steps, the sensitivity is about 1).
+        MemberParams folded = m;
+        for (int iteration = 0; iteration < 8; ++iteration) {
+          std::vector<Vec3> v = tubeFoldPolylineLocal(folded, o);
+          for (auto& q : v) q = p.toGlobal(q);
+          foldTube(folded, o, v, p.e1, g);
+          if (m.fold.pattern != FoldPattern::FoldInHalf || g.hinges.empty()) break;
+          const double error_deg = m.fold.included_angle_deg - g.hinges.front().included_angle_deg;
+          if (std::abs(error_deg) < 1e-12) break;
+          folded.fold.included_angle_deg = std::min(180.0, std::max(1e-6, folded.fold.included_angle_deg + error_deg));
+        }
       }
       return g;
     }

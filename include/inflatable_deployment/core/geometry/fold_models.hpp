@@ -12,10 +12,18 @@
 ///   rings: k divides n_ring - 1, else ConfigError). Every ring is a section of Eq 1
 ///   (flattenedRing, chord-preserving) with the width along the fold axis e1 and the thickness in
 ///   the fold plane: interior rings use R2 (flattened_arc_radius_m, default 4 R1); fold rings are
-///   creases pressed flat down to a layer gap creaseGap() (0.2 R1, at most 0.12 x ring spacing); both end rings
-///   stay round (a fixed base and a rigid tip body cannot change shape); the curvature is tapered
-///   linearly over FoldOptions::taper_rings rings. The crease ring's frame bisects the two
-///   segments (tangent = normalised sum of the segment directions).
+///   creases pressed down to a layer gap tubeCreaseGap() (0.25 R1, at most 0.5 x ring spacing)
+///   and bent about their outer layer: the crease section is moved towards the inside of the fold
+///   by its half-thickness, so the outer layer passes through the fold vertex and keeps its length
+///   while the inner layer is shortened (compression, slack under the wrinkling model) -- a centred
+///   mitre would instead stretch the outer layer by (gap/2) sin(deflection/2) / ring spacing and
+///   spring back at the first step. Both end rings stay round (a fixed base and a rigid tip body
+///   cannot change shape); the curvature is tapered linearly from the crease over
+///   FoldOptions::tube_crease_taper_fraction of the segment and from a round end over the rest.
+///   The crease ring's frame bisects the two segments (tangent = normalised sum of the segment
+///   directions). Hinge included angles are measured between ring centroids (as HingeTerm does);
+///   buildStandaloneMember corrects the fold_in_half deflection so that this measure is exactly
+///   included_angle_deg.
 ///   fold_in_half: segment 0 stays on the axis, segment 1 is rotated about e1 by the deflection
 ///   180 - included_angle_deg. z_fold: segment 0 stays on the axis, segments 1.. alternate
 ///   down/up, tilted by zfold_tilt_deg (0: the smallest tilt giving a stacking pitch of
@@ -59,7 +67,17 @@ struct FoldOptions {
   /// Cap of the crease gap / ring spacing [-]: a crease is a mitre, the layers at +-gap/2 stretch
   /// the neighbouring edges by about (gap/2) sin(deflection/2) / spacing (<= 6 %).
   double crease_gap_spacing_ratio = 0.12;
-  int taper_rings = 5;                ///< rings over which the section curvature is tapered (at most half a segment)
+  int taper_rings = 5;                ///< torus: rings over which the section curvature is tapered (at most half a side)
+  /// Tube crease layer gap / section radius [-]: the crease is bent about its outer layer (see
+  /// foldTube), so the gap costs compression of the inner layer, not tension; 0.25 R1 keeps the
+  /// folded layers millimetres apart and h* a sensible fraction of them.
+  double tube_crease_gap_ratio = 0.25;
+  /// Cap of the tube crease gap / ring spacing [-]: the inner layer of the crease is shortened by
+  /// about gap sin(deflection/2) / ring spacing (<= 50 %, it never folds past its neighbour ring).
+  double tube_crease_gap_spacing_ratio = 0.5;
+  /// Fraction of a tube segment's rings over which the crease section is tapered to Eq 1 [-]; the
+  /// round -> Eq 1 taper at a free end takes the rest of the segment.
+  double tube_crease_taper_fraction = 0.3;
   double zfold_pitch_ratio = 3.0;     ///< z_fold stacking pitch / R1 when zfold_tilt_deg = 0 [-]
   double lens_max_height_m = 0.45;    ///< folded lens height budget [m]
   // IAE antenna layout (METHOD 1.5)
@@ -113,8 +131,10 @@ struct MemberGeometry {
   std::vector<IndexList> segment_nodes;
 };
 
-/// Layer gap of a crease ring: min(crease_gap_ratio R, crease_gap_spacing_ratio x ring spacing) [m].
+/// Layer gap of a torus crease ring: min(crease_gap_ratio R, crease_gap_spacing_ratio x ring spacing) [m].
 double creaseGap(const FoldOptions& options, double section_radius_m, double ring_spacing_m);
+/// Layer gap of a tube crease ring: min(tube_crease_gap_ratio R, tube_crease_gap_spacing_ratio x ring spacing) [m].
+double tubeCreaseGap(const FoldOptions& options, double section_radius_m, double ring_spacing_m);
 
 /// Mesh resolution after refinement.
 int tubeRingCount(const MemberParams& member);       ///< (rings-1) r + 1
