@@ -75,6 +75,13 @@ if(benchmark_FOUND)
     target_compile_options(${name} PRIVATE ${IDP_WARNINGS})
     target_link_libraries(${name} inflatable_deployment_core benchmark::benchmark)
   endforeach()
+  # Optional Bullet soft-body peer of bench_step (scripts/bench installs libbullet-dev). CMake's
+  # FindBullet module: Debian's BulletConfig.cmake gives a relative include path.
+  find_package(Bullet MODULE QUIET)
+  if(BULLET_FOUND AND TARGET bench_step)
+    target_include_directories(bench_step SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+    target_link_libraries(bench_step ${BULLET_LIBRARIES})
+  endif()
 endif()
 
 # ---------------------------------------------------------------------------------------------
