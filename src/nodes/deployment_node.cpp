@@ -1,10 +1,12 @@
 // deployment_node: live deployment simulation (see README for topics, services and parameters).
 #include <ros/ros.h>
+#include <stdlib.h>
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/ros/deployment_node.hpp"
 
 int main(int argc, char** argv) {
+  ::setenv("OMP_WAIT_POLICY", "PASSIVE", 0);  // idle OpenMP workers sleep (see deploy_sim)
   ros::init(argc, argv, "deployment_node");
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");

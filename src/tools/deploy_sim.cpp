@@ -5,6 +5,7 @@
 //
 // Exit codes: 0 finished, 2 configuration error, 3 paused by the numerical guard or refused
 // (e.g. time step above the stability limit), 130 interrupted (SIGINT/SIGTERM; outputs valid).
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -208,6 +209,9 @@ int run(const Scenario& scenario, const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Idle OpenMP threads sleep instead of spinning (before the runtime starts): on a shared or
+  // small machine spinning workers made 2 threads up to 14x slower than 1 (docs/PERFORMANCE.md).
+  ::setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
   try {
     const Options options = parseArguments(argc, argv);
     const Scenario scenario = loadScenarioFile(options.scenario, options.overrides);
