@@ -66,7 +66,7 @@ valve_schedule:
   - {time_s: 0.0, valve: inlet, action: open, value: 1.0}
 
 membrane: {wrinkling: true, slack_residual_factor: 0.001}
-hinges: {enabled: true, exponent_coefficient: 3.12}
+hinges: {enabled: true, exponent_coefficient: 3.12, torque_distribution: hinge_ring}  # 107 vs 830 crossings in 0.3 s
 damping:                              # light: the unfolding itself must not be damped out
   mass_proportional_ratio: 0.05         # zeta at the reference frequency (c_i = 2 zeta omega_ref m_i)
   reference_frequency_hz: 5.0           # about the unfolding rate of the halves

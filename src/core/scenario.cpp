@@ -198,6 +198,8 @@ void MembraneParams::validate(const std::string& key) const {
 
 void HingeParams::validate(const std::string& key) const {
   requirePositive(key + ".exponent_coefficient", exponent_coefficient, "[-]");
+  if (torque_distribution != "segment_com" && torque_distribution != "hinge_ring")
+    throw ConfigError(key + ".torque_distribution", torque_distribution, "segment_com or hinge_ring");
 }
 
 void DampingParams::validate(const std::string& key) const {

@@ -292,6 +292,7 @@ Scenario convert(const YAML::Node& root) {
     MapReader h(r.child("hinges"), "hinges");
     h.get("enabled", s.hinges.enabled);
     h.get("exponent_coefficient", s.hinges.exponent_coefficient);
+    h.get("torque_distribution", s.hinges.torque_distribution);
     h.finish();
   }
   {

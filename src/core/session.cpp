@@ -49,7 +49,12 @@ DeploymentSession::DeploymentSession(const Scenario& scenario) : model_(compile(
   auto pressure = std::make_unique<PressureTerm>(*model_, nullptr);
   impl_->pressure = pressure.get();
   impl_->simulator->addTerm(std::move(pressure));
-  if (!model_->assembly.hinges.empty()) impl_->simulator->addTerm(std::make_unique<HingeTerm>(*model_));
+  if (!model_->assembly.hinges.empty()) {
+    const HingeTorqueDistribution distribution = model_->scenario.hinges.torque_distribution == "hinge_ring"
+                                                     ? HingeTorqueDistribution::HingeRing
+                                                     : HingeTorqueDistribution::SegmentCentreOfMass;
+    impl_->simulator->addTerm(std::make_unique<HingeTerm>(*model_, distribution));
+  }
   for (auto& term : contact::makeContactTerms(*model_)) impl_->simulator->addTerm(std::move(term));
   reset();
 }

@@ -178,6 +178,9 @@ struct MembraneParams {
 struct HingeParams {
   bool enabled = true;                       ///< Eq 11 restoring moments on
   double exponent_coefficient = 3.12;        ///< the 3.12 of Eq 11 [-]
+  /// How +M / -M reach the nodes: "segment_com" (rigid rotation of each segment about its own
+  /// centre of mass) or "hinge_ring" (about the fold ring, the reaction on the ring).
+  std::string torque_distribution = "segment_com";
   void validate(const std::string& key) const;
 };
 
