@@ -137,6 +137,46 @@ TEST(GasNetwork, TwoRigidCompartmentsEqualiseConservingMassAndEnergy) {
               sum(state.compartment_internal_energy) / energy0 - 1.0, substeps);
 }
 
+TEST(GasNetwork, StiffSmallTanksNeedFewSubStepsAndStayConservative) {
+  // Antenna-like: two 5e-5 m^3 compartments (a folded torus section) joined by a wide passage
+  // (5e-4 m^2), a structural step of 1.7e-5 s, a 1 : 100 start. The
+  // sub-step rule (h <= 1 / lambda) keeps RK4 (stable to h lambda = 2.78) within a few sub-steps
+  // per step, and the answer matches the closed-form equilibrium with conservation to round-off.
+  GasModel model = rigidNetwork(2);
+  GasPassage passage;
+  passage.name = "link";
+  passage.from = 0;
+  passage.to = 1;
+  passage.area_m2 = 5e-4;
+  passage.initially_open = true;
+  model.passages.push_back(passage);
+  State state = initialState(model);
+  const double v = 5e-5;
+  fill(model, state, 0, v, 2e4, 300.0);
+  fill(model, state, 1, v, 2e2, 300.0);
+  const double mass0 = sum(state.compartment_gas_mass);
+  const double energy0 = sum(state.compartment_internal_energy);
+  GasWorkspace workspace;
+  int most = 0, total = 0;
+  const int steps = 2000;
+  for (int step = 0; step < steps; ++step) {
+    updatePassages(model, Positions(3, 0), step * 1.7e-5, state);
+    const GasStepReport report = advanceGas(model, state, 1.7e-5, workspace);
+    most = std::max(most, report.substeps);
+    total += report.substeps;
+    ASSERT_GT(state.compartment_gas_mass[1], 0.0);
+  }
+  const double expected = (1.4 - 1.0) * energy0 / (2.0 * v);
+  EXPECT_NEAR(state.compartment_pressure[0], expected, 1e-6 * expected);
+  EXPECT_NEAR(state.compartment_pressure[1], expected, 1e-6 * expected);
+  EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, 1e-13 * mass0);
+  EXPECT_NEAR(sum(state.compartment_internal_energy), energy0, 1e-13 * energy0);
+  EXPECT_LE(most, 10);
+  std::printf("[ figures  ] stiff two-tank: at most %d, mean %.2f RK4 sub-steps per 1.7e-5 s step; P %.6g Pa "
+              "(expected %.6g)\n",
+              most, static_cast<double>(total) / steps, state.compartment_pressure[0], expected);
+}
+
 TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
   GasModel model = rigidNetwork(2);
   GasPassage passage;

@@ -102,7 +102,8 @@ struct GasModel {
   double initial_pressure_pa = 0.0;       ///< residual gas [Pa]
   double initial_temperature_k = 293.15;  ///< residual gas [K]
   double max_substep_s = 0.0;             ///< RK4 sub-step cap [s]; 0 = only the stiffness rule
-  double substep_stiffness_factor = 0.25; ///< sub-step h <= factor / lambda_max (lambda: fastest rate) [-]
+  double substep_stiffness_factor = 1.0;  ///< sub-step h <= factor / lambda_max (lambda: fastest rate) [-];
+                                          ///< classic RK4 is stable to h lambda = 2.78 on a real eigenvalue
   int max_substeps = 100000;              ///< hard cap of sub-steps per structural step
   double regulator_band_fraction = 0.01;  ///< regulator throttling band / target [-]
   std::vector<GasCompartment> compartments;

@@ -1,0 +1,104 @@
+// IAE antenna (METHOD.md 1.5) at t = 0: the folded start the gas network and the pressure load
+// see. Compartment volumes must be positive and equal to the geometry's; the figures printed
+// (membrane strain energy per member, max stretch of the torus edges) locate the pre-strain that
+// crushes the torus in the first millisecond. IDP_DIAG_SET="key=value;..." applies overrides.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+#include <iostream>
+
+#include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/forces/cable.hpp"
+#include "inflatable_deployment/core/gas/gas_model.hpp"
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+#include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/scenario_loader.hpp"
+
+using namespace inflatable_deployment::core;
+
+TEST(AntennaDeployment, FoldedStartFigures) {
+  std::vector<ScenarioOverride> overrides;
+  if (const char* env = std::getenv("IDP_DIAG_SET")) {
+    std::string text(env);
+    size_t start = 0;
+    while (start < text.size()) {
+      size_t end = text.find(';', start);
+      if (end == std::string::npos) end = text.size();
+      overrides.push_back(parseOverride(text.substr(start, end - start)));
+      start = end + 1;
+    }
+  }
+  const Scenario scenario = loadScenarioFile("config/iae_antenna.yaml", overrides);
+  const Assembly assembly = buildAssembly(scenario);
+  const Model model = buildModel(scenario, assembly);
+  printFoldReports(std::cout, foldReports(assembly, 0.01));
+  MembraneTerm membrane(model);
+  Forces f = Forces::Zero(3, model.numNodes());
+  const double e = membrane.computeForces(model, assembly.folded, f);
+  std::cout << "membrane energy folded " << e << " J\n";
+  for (size_t m = 0; m < assembly.members.size(); ++m) {
+    double em = 0.0, fmax = 0.0;
+    const auto& mem = assembly.members[m];
+    for (int t = mem.first_triangle; t < mem.first_triangle + mem.num_triangles; ++t) em += membrane.triangleEnergy()(t);
+    for (int n = mem.first_node; n < mem.first_node + mem.num_nodes; ++n) fmax = std::max(fmax, f.col(n).norm() / model.node_mass(n));
+    std::cout << mem.name << " strain energy " << em << " J, max |a| " << fmax << " m/s^2\n";
+  }
+  {
+    const auto& mem = assembly.members[3];
+    double ring_max = 0.0, axial_max = 0.0;
+    std::vector<int> ring_of(static_cast<size_t>(model.numNodes()), -1);
+    for (size_t r = 0; r < mem.rings.size(); ++r) for (int n : mem.rings[r]) ring_of[static_cast<size_t>(n)] = static_cast<int>(r);
+    for (int t = mem.first_triangle; t < mem.first_triangle + mem.num_triangles; ++t) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = assembly.triangles(k, t), b = assembly.triangles((k + 1) % 3, t);
+        const double l = (assembly.folded.col(a) - assembly.folded.col(b)).norm();
+        const double l0 = (assembly.unstressed.col(a) - assembly.unstressed.col(b)).norm();
+        const double eps = l / l0 - 1.0;
+        if (ring_of[static_cast<size_t>(a)] == ring_of[static_cast<size_t>(b)]) ring_max = std::max(ring_max, eps);
+        else axial_max = std::max(axial_max, eps);
+      }
+    }
+    std::cout << "torus max stretch: ring edges " << ring_max << ", axial/diagonal edges " << axial_max << "\n";
+  }
+  const GasModel gas = buildGasModel(scenario, assembly);
+  for (size_t j = 0; j < gas.compartments.size(); ++j) {
+    std::cout << gas.compartments[j].name << " V_folded " << compartmentVolume(gas.compartments[j], assembly.folded)
+              << " geom " << compartmentVolume(assembly, static_cast<int>(j), assembly.folded) << " V_unstressed "
+              << compartmentVolume(gas.compartments[j], assembly.unstressed) << " design "
+              << gas.compartments[j].design_volume_m3 << "\n";
+  }
+  Forces fb = Forces::Zero(3, model.numNodes());
+  std::cout << "ties " << model.ties.numBars() << " energy " << computeBarForces(model.ties, false, assembly.folded, fb, 0.0)
+            << " excess max " << (model.ties.numBars() ? model.ties.bar_folded_excess.maxCoeff() : 0.0) << "\n";
+  std::cout << "cables " << model.cables.numBars() << " energy "
+            << computeBarForces(model.cables, true, assembly.folded, fb, 0.0) << "\n";
+}
+
+// The folded torus must be (nearly) free of membrane stress: an isometric fold stores only the
+// slack/wrinkle residual. Measured today (zigzag fold, src/core/geometry): axial/diagonal edges
+// between neighbouring crease sections stretched by 6.7 %, 32.6 kJ in the torus (tubes 1.1 %,
+// 1.76 kJ each), which springs back at ~3e6 m/s^2 and crushes the 24 compartments within 1 ms.
+// Enable once the geometry keeps the fold's side lengths.
+TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
+  const Scenario scenario = loadScenarioFile("config/iae_antenna.yaml");
+  const Assembly assembly = buildAssembly(scenario);
+  const Model model = buildModel(scenario, assembly);
+  MembraneTerm membrane(model);
+  Forces f = Forces::Zero(3, model.numNodes());
+  membrane.computeForces(model, assembly.folded, f);
+  for (const auto& member : assembly.members) {
+    double energy = 0.0;
+    for (int t = member.first_triangle; t < member.first_triangle + member.num_triangles; ++t) {
+      energy += membrane.triangleEnergy()(t);
+    }
+    // 1 J: the work 10 Pa of residual gas could do over the member's design volume is << 1 J.
+    EXPECT_LT(energy, 1.0) << member.name;
+    EXPECT_LT(memberEdgeStrain(assembly, static_cast<int>(&member - &assembly.members[0]), assembly.folded).max_tensile,
+              1e-3)
+        << member.name;
+  }
+}
