@@ -32,7 +32,7 @@ TEST(AntennaDeployment, FoldedStartFigures) {
       start = end + 1;
     }
   }
-  const Scenario scenario = loadScenarioFile("config/iae_antenna.yaml", overrides);
+  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml", overrides);
   const Assembly assembly = buildAssembly(scenario);
   const Model model = buildModel(scenario, assembly);
   printFoldReports(std::cout, foldReports(assembly, 0.01));
@@ -78,13 +78,36 @@ TEST(AntennaDeployment, FoldedStartFigures) {
             << computeBarForces(model.cables, true, assembly.folded, fb, 0.0) << "\n";
 }
 
+// Torus part of the check below: the zigzag fold is slack (no triangle stretched in any
+// direction), so what is left is the slack residual (slack_residual_factor x the SVK energy of
+// the compression, ~80 J), not the 32.6 kJ of the stretched fold that crushed the compartments.
+TEST(AntennaDeployment, FoldedTorusCarriesNoTension) {
+  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
+  const Assembly assembly = buildAssembly(scenario);
+  const Model model = buildModel(scenario, assembly);
+  MembraneTerm membrane(model);
+  Forces f = Forces::Zero(3, model.numNodes());
+  membrane.computeForces(model, assembly.folded, f);
+  for (const auto& member : assembly.members) {
+    if (member.type != MemberType::Torus) continue;
+    double energy = 0.0;
+    for (int t = member.first_triangle; t < member.first_triangle + member.num_triangles; ++t) {
+      energy += membrane.triangleEnergy()(t);
+    }
+    EXPECT_LT(energy, 200.0) << member.name;
+    EXPECT_LT(memberEdgeStrain(assembly, static_cast<int>(&member - &assembly.members[0]), assembly.folded).max_tensile,
+              1e-3)
+        << member.name;
+  }
+}
+
 // The folded torus must be (nearly) free of membrane stress: an isometric fold stores only the
 // slack/wrinkle residual. Measured today (zigzag fold, src/core/geometry): axial/diagonal edges
 // between neighbouring crease sections stretched by 6.7 %, 32.6 kJ in the torus (tubes 1.1 %,
 // 1.76 kJ each), which springs back at ~3e6 m/s^2 and crushes the 24 compartments within 1 ms.
 // Enable once the geometry keeps the fold's side lengths.
 TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
-  const Scenario scenario = loadScenarioFile("config/iae_antenna.yaml");
+  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
   const Assembly assembly = buildAssembly(scenario);
   const Model model = buildModel(scenario, assembly);
   MembraneTerm membrane(model);

@@ -191,10 +191,12 @@ TEST(GeometryTorus, VolumesStrainContact) {
     for (const Hinge& h : a.hinges) EXPECT_LT(h.initial_included_angle_deg, 90.0);
     const auto r = foldReports(a, 0.05);
     printFoldReports(std::cout, r);
-    // Strain bound 0.08: straight flattened sides replace the curved torus (edge lengths differ
-    // by r_s/R = 3.4 % between the inner and outer side) and each crease ring is tilted onto
-    // the intersection of the adjacent layer planes.
-    EXPECT_LT(r[0].strain.max_abs, 0.08);
+    // Straight flattened sides replace the curved torus (edge lengths differ by r_s/R = 3.4 %
+    // between the inner and outer side): the fold is slack, never stretched (no tension
+    // pre-strain to spring back); the compression (crease rings drawn 7 % small, sides
+    // shortened to the shortest line) stays below 15 %.
+    EXPECT_LT(r[0].strain.max_tensile, 1e-3);
+    EXPECT_LT(r[0].strain.max_abs, 0.15);
     EXPECT_LE(r[0].folded_envelope.radius_m, 2.0);
     EXPECT_GT(r[0].min_distance_m, 0.5e-3);
   }

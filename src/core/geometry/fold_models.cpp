@@ -3,9 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/fold_primitives.hpp"
+#include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -319,6 +321,31 @@ MemberGeometry torusUnstressed(const MemberParams& m, const Placement& p) {
   return g;
 }
 
+// Zigzag torus: every side is a straight, flattened two-layer strip between the crease rings at
+// its polygon vertices (Eqs 2-6). A straight side cannot reproduce the curved torus exactly: the
+// design edge of section node j between neighbouring sections is 2 (R + r cos psi_j) sin(pi/n)
+// per section step, the side is the arc length 2 pi R / n. The folded line of node j runs from
+// crease ring s to crease ring s+1, so its length follows from where the flattened section's
+// nodes sit on the crease: the crease line (the flattened section's long axis) lies in the
+// vertical plane through the vertex, tilted by `tilt` from the outward radial, up at high and
+// down at low vertices (mirror-symmetric about every vertex plane, so all sides are congruent);
+// the tilt sets how much longer the outer line is than the inner one. The crease ring is offset
+// by `drop` towards the polygon's mid-plane (along the axis, the section centroid stays on the
+// folded axis radius), which shortens every line of both neighbouring sides. Rings inside a side
+// are interpolated between its crease rings, so their nodes stay on the straight lines (their
+// ring edges are a convex combination of congruent edges: never longer). A straight flattened
+// side cannot be isometric (the flattened node offsets are not proportional to cos psi_j), so
+// the fold is made slack instead of stretched: the crease section is drawn torus_crease_shrink
+// smaller, and for each (lean, tilt) the drop brings the largest principal stretch of every
+// triangle to -kTorusStrainMargin (no edge and no sheared direction in tension, so the
+// tension-field membrane carries only its slack residual); the (lean, tilt) pair with the
+// smallest RMS longitudinal/diagonal edge strain and layers kept apart is taken.
+namespace {
+constexpr double kTorusStrainMargin = 1e-5;
+constexpr double kTorusLayerClearance = 0.1;  ///< min non-adjacent triangle distance / crease gap
+
+}  // namespace
+
 void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, double centre_offset_m,
                MemberGeometry& g) {
   const int ns = torusSectionCount(m);
@@ -336,31 +363,131 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), rs);
   const double gap = creaseGap(o, rs, poly.sideLength() / per);
   const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(rs, nn, 0.5 * gap));
-  const int taper = std::max(1, std::min(o.taper_rings, per / 2));
+  const Eigen::Matrix2Xd crease_section = (1.0 - o.torus_crease_shrink) * flattenedRing(rs, nn, kappa_crease);
   auto radial = [&](double phi) { return Vec3(std::cos(phi) * p.e1 + std::sin(phi) * p.e2); };
-  for (int i = 0; i < ns; ++i) {
-    const int s = i / per;
-    const int q = i % per;
+  // +1 at high vertices, -1 at low ones.
+  std::vector<double> sigma(static_cast<size_t>(k));
+  std::vector<Vec3> tangent(static_cast<size_t>(k));
+  for (int s = 0; s < k; ++s) {
+    const Vec3& prev = v[static_cast<size_t>((s + k - 1) % k)];
     const Vec3& a = v[static_cast<size_t>(s)];
     const Vec3& b = v[static_cast<size_t>((s + 1) % k)];
-    const Vec3 u = (b - a).normalized();
-    const Vec3 centre = a + (static_cast<double>(q) / per) * (b - a);
-    Vec3 tangent = u;
-    Vec3 width = radial(2.0 * kPi * (s + 0.5) / k);
-    if (q == 0) {
-      const Vec3& prev = v[static_cast<size_t>((s + k - 1) % k)];
-      const Vec3 u_in = (a - prev).normalized();
-      tangent = creaseTangent(u_in, u, radial(2.0 * kPi * s / k));
-      width = creaseLine(radial(2.0 * kPi * (s - 0.5) / k), u_in, radial(2.0 * kPi * (s + 0.5) / k), u);
-    }
-    const int dist = std::min(q, per - q);
-    const double kappa = taperedCurvature(kappa_crease, kappa_flat, dist, taper);
-    placeRing(flattenedRing(rs, nn, kappa), centre, tangent, width, g.rings[static_cast<size_t>(i)], g.folded, q == 0);
+    sigma[static_cast<size_t>(s)] = (a - b).dot(p.e3) > 0.0 ? 1.0 : -1.0;
+    tangent[static_cast<size_t>(s)] = creaseTangent((a - prev).normalized(), (b - a).normalized(), radial(2.0 * kPi * s / k));
   }
-  for (auto& h : g.hinges) {
-    const int s = h.ring / per;
-    h.included_angle_deg = includedAngleDeg(v[static_cast<size_t>((s + k - 1) % k)], v[static_cast<size_t>(s)],
-                                            v[static_cast<size_t>((s + 1) % k)]);
+  double lean = 0.0;  // section plane normal leaned from the crease tangent towards e3 [rad]
+  auto place = [&](double tilt, double drop, Positions& x) {
+    for (int s = 0; s < k; ++s) {
+      const double sg = sigma[static_cast<size_t>(s)];
+      const Vec3 width = std::cos(tilt) * radial(2.0 * kPi * s / k) + sg * std::sin(tilt) * p.e3;
+      const Vec3 centre = v[static_cast<size_t>(s)] - sg * drop * p.e3;
+      const Vec3 normal = std::cos(lean) * tangent[static_cast<size_t>(s)] + std::sin(lean) * p.e3;
+      placeRing(crease_section, centre, normal, width, g.rings[static_cast<size_t>(s * per)], x, true);
+    }
+    for (int i = 0; i < ns; ++i) {
+      const int q = i % per;
+      if (q == 0) continue;
+      const IndexList& ra = g.rings[static_cast<size_t>(i - q)];
+      const IndexList& rb = g.rings[static_cast<size_t>((i - q + per) % ns)];
+      const IndexList& ri = g.rings[static_cast<size_t>(i)];
+      const double w = static_cast<double>(q) / per;
+      for (int j = 0; j < nn; ++j) {
+        const size_t jj = static_cast<size_t>(j);
+        x.col(ri[jj]) = (1.0 - w) * x.col(ra[jj]) + w * x.col(rb[jj]);
+      }
+    }
+  };
+  // Max principal strain over the triangles (stretch against the reference metric: the
+  // tension-field membrane is slack only if it is <= 0, else wrinkled) and the RMS strain of the
+  // longitudinal and diagonal edges.
+  auto strain = [&](const Positions& x, double* rms) {
+    double mx = -1.0;
+    for (int t = 0; t < g.triangles.cols(); ++t) {
+      const int a = g.triangles(0, t), b = g.triangles(1, t), c = g.triangles(2, t);
+      const Vec3 E1 = g.unstressed.col(b) - g.unstressed.col(a), E2 = g.unstressed.col(c) - g.unstressed.col(a);
+      const Vec3 e1 = x.col(b) - x.col(a), e2 = x.col(c) - x.col(a);
+      Eigen::Matrix2d G, gm;
+      G << E1.dot(E1), E1.dot(E2), E1.dot(E2), E2.dot(E2);
+      gm << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+      // Largest eigenvalue of G^-1 gm: the principal stretch squared.
+      const Eigen::Matrix2d m2 = G.inverse() * gm;
+      const double tr = m2.trace(), det = m2.determinant();
+      const double lam = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+      mx = std::max(mx, std::sqrt(std::max(0.0, lam)) - 1.0);
+    }
+    if (rms) {
+      double sum = 0.0;
+      int count = 0;
+      for (int i = 0; i < ns; ++i) {
+        const IndexList& ra = g.rings[static_cast<size_t>(i)];
+        const IndexList& rb = g.rings[static_cast<size_t>((i + 1) % ns)];
+        for (int j = 0; j < nn; ++j) {
+          for (int dj = 0; dj <= 1; ++dj) {
+            const int a = ra[static_cast<size_t>(j)], b = rb[static_cast<size_t>((j + dj) % nn)];
+            const double e = (x.col(a) - x.col(b)).norm() / (g.unstressed.col(a) - g.unstressed.col(b)).norm() - 1.0;
+            sum += e * e;
+            ++count;
+          }
+        }
+      }
+      *rms = std::sqrt(sum / std::max(1, count));
+    }
+    return mx;
+  };
+  Positions x = g.folded;
+  const double h = 0.5 * poly.height();
+  // Drop that brings the max strain to -margin (max strain falls as the drop shortens the sides).
+  auto solveDrop = [&](double tilt, double* rms) {
+    double lo = -0.25 * h, hi = 0.75 * h;
+    place(tilt, lo, x);
+    if (strain(x, rms) <= -kTorusStrainMargin) return lo;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      place(tilt, mid, x);
+      (strain(x, nullptr) > -kTorusStrainMargin ? lo : hi) = mid;
+    }
+    place(tilt, hi, x);
+    strain(x, rms);
+    return hi;
+  };
+  auto cost = [&](double tilt) {
+    double rms = 0.0;
+    solveDrop(tilt, &rms);
+    return rms;
+  };
+  // (lean, tilt) scan: a tilt away from the one whose crease lines are coplanar with the side
+  // twists the flattened side, which brings its two layers together at the folded edges; leaning
+  // the section plane (its layers' offset direction) out of the vertical mitre plane keeps them
+  // apart at smaller tilts. Candidates whose folded torus has non-adjacent triangles closer than
+  // kTorusLayerClearance x gap are rejected; the rest are ranked by the RMS edge strain.
+  const double clearance = kTorusLayerClearance * gap;
+  double tilt = 0.0, best_lean = 0.0, best_cost = std::numeric_limits<double>::infinity();
+  auto consider = [&](double candidate_lean, double candidate_tilt) {
+    lean = candidate_lean;
+    const double c = cost(candidate_tilt);
+    if (!(c < best_cost)) return;
+    place(candidate_tilt, solveDrop(candidate_tilt, nullptr), x);
+    if (minNonAdjacentDistance(x, g.triangles, clearance) < clearance) return;
+    best_cost = c, tilt = candidate_tilt, best_lean = candidate_lean;
+  };
+  const double dt = degToRad(0.5);
+  for (int il = 0; il <= 12; ++il) {
+    for (int it = -10; it <= 60; ++it) consider(0.05 * il, it * dt);
+  }
+  const double coarse_lean = best_lean, coarse_tilt = tilt;
+  for (int il = -5; il <= 5; ++il) {
+    for (int it = -5; it <= 5; ++it) consider(coarse_lean + 0.01 * il, coarse_tilt + 0.1 * dt * it);
+  }
+  if (!(best_cost < std::numeric_limits<double>::infinity())) {
+    throw ConfigError(m.name + ".fold", "zigzag", "a fold whose flattened sides keep their layers apart");
+  }
+  lean = best_lean;
+  const double drop = solveDrop(tilt, nullptr);
+  place(tilt, drop, g.folded);
+  for (auto& hg : g.hinges) {
+    const int s = hg.ring / per;
+    hg.included_angle_deg = includedAngleDeg(v[static_cast<size_t>((s + k - 1) % k)], v[static_cast<size_t>(s)],
+                                             v[static_cast<size_t>((s + 1) % k)]);
   }
 }
 

@@ -68,6 +68,10 @@ struct FoldOptions {
   /// the neighbouring edges by about (gap/2) sin(deflection/2) / spacing (<= 6 %).
   double crease_gap_spacing_ratio = 0.12;
   int taper_rings = 5;                ///< torus: rings over which the section curvature is tapered (at most half a side)
+  /// Torus crease section scale deficit [-]: the flattened crease ring is drawn (1 - shrink) times
+  /// its size, so its ring edges are slightly slack and the sheared straight sides stay slack
+  /// (max principal strain <= 0) instead of wrinkling in tension (see foldTorus).
+  double torus_crease_shrink = 0.07;
   /// Tube crease layer gap / section radius [-]: the crease is bent about its outer layer (see
   /// foldTube), so the gap costs compression of the inner layer, not tension; 0.25 R1 keeps the
   /// folded layers millimetres apart and h* a sensible fraction of them.
