@@ -6,16 +6,6 @@
 namespace inflatable_deployment {
 namespace core {
 
-namespace {
-template <typename Items>
-int indexByName(const Items& items, const std::string& name) {
-  for (size_t i = 0; i < items.size(); ++i) {
-    if (items[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-}  // namespace
-
 int Assembly::compartmentIndex(const std::string& name) const { return indexByName(compartments, name); }
 int Assembly::hingeIndex(const std::string& name) const { return indexByName(hinges, name); }
 int Assembly::memberIndex(const std::string& name) const { return indexByName(members, name); }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace inflatable_deployment {
@@ -21,6 +22,15 @@ constexpr double kPi = 3.14159265358979323846;
 
 inline double degToRad(double deg) { return deg * kPi / 180.0; }
 inline double radToDeg(double rad) { return rad * 180.0 / kPi; }
+
+/// Index of the first item whose `name` member equals `name`, or -1.
+template <typename Items>
+int indexByName(const Items& items, const std::string& name) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (items[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
 
 }  // namespace core
 }  // namespace inflatable_deployment

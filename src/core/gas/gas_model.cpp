@@ -10,14 +10,6 @@ namespace core {
 
 namespace {
 
-template <typename Items>
-int indexByName(const Items& items, const std::string& name) {
-  for (size_t i = 0; i < items.size(); ++i) {
-    if (items[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 std::string indexedKey(const std::string& list, size_t i, const std::string& field) {
   return list + "[" + std::to_string(i) + "]." + field;
 }
