@@ -192,8 +192,14 @@ bool Simulator::step(State& state) {
     throw Error("Simulator::step: state not sized for this model (call reset())");
   }
   omp_set_num_threads(threads_);
-  for (int s = 0; s < choice_.substeps; ++s) {
-    if (!advance(state, choice_.substep_s)) return false;
+  try {
+    for (int s = 0; s < choice_.substeps; ++s) {
+      if (!advance(state, choice_.substep_s)) return false;
+    }
+  } catch (const NumericalError& e) {
+    // A term refused the configuration (e.g. contact on an exploded mesh): pause, never hang.
+    pause(state, std::string(e.what()) + " at t = " + toText(state.time_s) + " s");
+    return false;
   }
   return true;
 }

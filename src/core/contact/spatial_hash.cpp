@@ -40,6 +40,13 @@ bool SpatialHash::cellRange(const Vec3& lower, const Vec3& upper, Eigen::Vector3
     lo[d] = std::max(0, std::min(lo[d], extent_[d] - 1));
     hi[d] = std::max(0, std::min(hi[d], extent_[d] - 1));
   }
+  // A box over millions of cells means the mesh has exploded (a triangle stretched over the
+  // whole domain): refuse instead of looping for hours; the Simulator pauses on this error.
+  const double cells = (hi[0] - lo[0] + 1.0) * (hi[1] - lo[1] + 1.0) * (hi[2] - lo[2] + 1.0);
+  if (cells > 4.0e6) {
+    throw NumericalError("contact: a bounding box spans " + toText(cells) + " hash cells of " + toText(cell_size_) +
+                         " m (a triangle stretched over the domain: the mesh has blown up)");
+  }
   return true;
 }
 
