@@ -128,5 +128,5 @@ integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, d
 output:
   frame_interval_s: 0.05
   history_interval_s: 0.005
-  tracked_nodes: []
+  tracked_nodes: [tip]                # the tube-top rings: the tube-torus joints (joint velocities)
   dxf_times_s: [0.0]
