@@ -1,6 +1,7 @@
 #include "inflatable_deployment/core/assembly.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <utility>
 
 namespace inflatable_deployment {
@@ -9,6 +10,23 @@ namespace core {
 int Assembly::compartmentIndex(const std::string& name) const { return indexByName(compartments, name); }
 int Assembly::hingeIndex(const std::string& name) const { return indexByName(hinges, name); }
 int Assembly::memberIndex(const std::string& name) const { return indexByName(members, name); }
+
+Vec3 ringCentroid(const Positions& x, const IndexList& ring) {
+  Vec3 c = Vec3::Zero();
+  for (int node : ring) c += x.col(node);
+  return ring.empty() ? c : Vec3(c / static_cast<double>(ring.size()));
+}
+
+double maxEdgeGreenStrain(const Assembly& assembly, const Positions& x, int triangle) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const int i = assembly.triangles(k, triangle), j = assembly.triangles((k + 1) % 3, triangle);
+    const double rest2 = (assembly.unstressed.col(i) - assembly.unstressed.col(j)).squaredNorm();
+    const double current2 = (x.col(i) - x.col(j)).squaredNorm();
+    worst = std::max(worst, (current2 - rest2) / (2.0 * rest2));
+  }
+  return worst;
+}
 
 Eigen::Matrix2Xi uniqueEdges(const Triangles& triangles) {
   std::vector<std::pair<int, int>> edges;

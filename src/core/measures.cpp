@@ -11,12 +11,6 @@ namespace core {
 
 namespace {
 
-Vec3 ringCentroid(const Positions& x, const IndexList& ring) {
-  Vec3 c = Vec3::Zero();
-  for (int n : ring) c += x.col(n);
-  return ring.empty() ? c : Vec3(c / static_cast<double>(ring.size()));
-}
-
 // Centroid and unit normal of the best-fit plane through points (smallest principal direction).
 void fitPlane(const std::vector<Vec3>& points, Vec3* centre, Vec3* normal) {
   Vec3 c = Vec3::Zero();

@@ -45,24 +45,6 @@ geometry_msgs::Point point(const Vec3& v) {
   return p;
 }
 
-Vec3 centroid(const core::Positions& x, const core::IndexList& ring) {
-  Vec3 c = Vec3::Zero();
-  for (int n : ring) c += x.col(n);
-  return ring.empty() ? c : c / static_cast<double>(ring.size());
-}
-
-// Largest Green edge strain of triangle t against the unstressed mesh.
-double triangleStrain(const core::Assembly& a, const core::Positions& x, int t) {
-  double worst = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const int i = a.triangles(k, t), j = a.triangles((k + 1) % 3, t);
-    const double rest2 = (a.unstressed.col(i) - a.unstressed.col(j)).squaredNorm();
-    const double cur2 = (x.col(i) - x.col(j)).squaredNorm();
-    worst = std::max(worst, (cur2 - rest2) / (2.0 * rest2));
-  }
-  return worst;
-}
-
 void identity(visualization_msgs::Marker& m) {
   m.pose.orientation.w = 1.0;
   m.scale.x = m.scale.y = m.scale.z = 1.0;
@@ -139,7 +121,7 @@ visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const co
                                  : 0.0;
         color = heat(gauge / pressure_scale);
       } else if (options.color_by == ColorBy::Strain) {
-        color = heat(triangleStrain(a, x, t) / options.strain_scale);
+        color = heat(core::maxEdgeGreenStrain(a, x, t) / options.strain_scale);
       }
       for (int k = 0; k < 3; ++k) {
         marker.points.push_back(point(x.col(a.triangles(k, t))));
@@ -221,17 +203,17 @@ std::vector<geometry_msgs::TransformStamped> toJointTransforms(const core::Model
   const core::Positions& x = state.node_position;
   std::vector<geometry_msgs::TransformStamped> out;
   for (const auto& h : model.assembly.hinges) {
-    const Vec3 c = centroid(x, h.ring);
-    const Vec3 da = centroid(x, h.ring_a) - c;   // along segment a, away from the crease
-    const Vec3 db = centroid(x, h.ring_b) - c;   // along segment b
+    const Vec3 c = core::ringCentroid(x, h.ring);
+    const Vec3 da = core::ringCentroid(x, h.ring_a) - c;   // along segment a, away from the crease
+    const Vec3 db = core::ringCentroid(x, h.ring_b) - c;   // along segment b
     const Vec3 fold_line = da.cross(db);          // the fold axis (zero when straight)
     Vec3 hint = fold_line;
     if (hint.norm() < 1e-9 * (da.norm() * db.norm() + 1e-30) && !h.ring.empty()) hint = x.col(h.ring.front()) - c;
     out.push_back(transform(base_frame, frameName(h.name), stamp, c, frameFrom(-da, hint)));
   }
   for (const auto& j : model.assembly.joints) {
-    const Vec3 c = centroid(x, j.ring);
-    const Vec3 axis = c - centroid(x, j.axis_ring);
+    const Vec3 c = core::ringCentroid(x, j.ring);
+    const Vec3 axis = c - core::ringCentroid(x, j.axis_ring);
     const Vec3 hint = j.ring.empty() ? Vec3::UnitX() : Vec3(x.col(j.ring.front()) - c);
     out.push_back(transform(base_frame, frameName(j.name), stamp, c, frameFrom(axis, hint)));
   }

@@ -135,6 +135,13 @@ struct Assembly {
   int memberIndex(const std::string& name) const;
 };
 
+/// Centroid [m] of the nodes `ring` at positions x (3 x num_nodes); zero for an empty ring.
+Vec3 ringCentroid(const Positions& x, const IndexList& ring);
+
+/// Largest Green strain (l^2 - L^2) / (2 L^2) [-] of the three edges of `triangle` at positions x
+/// against the unstressed mesh.
+double maxEdgeGreenStrain(const Assembly& assembly, const Positions& x, int triangle);
+
 /// Unique undirected edges of a triangle mesh, 2 x num_edges, each (min, max), sorted.
 Eigen::Matrix2Xi uniqueEdges(const Triangles& triangles);
 

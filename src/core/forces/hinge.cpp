@@ -9,14 +9,6 @@
 namespace inflatable_deployment {
 namespace core {
 
-namespace {
-Vec3 centroid(const IndexList& ring, const Positions& x) {
-  Vec3 c = Vec3::Zero();
-  for (int node : ring) c += x.col(node);
-  return c / static_cast<double>(std::max<size_t>(ring.size(), 1));
-}
-}  // namespace
-
 double hingeMoment(double dp, double r, double e, double t, double theta, double c) {
   if (!(dp > 0.0) || !(theta > 0.0) || !(r > 0.0)) return 0.0;
   const double saturation = kPi * dp * r * r * r;
@@ -26,8 +18,8 @@ double hingeMoment(double dp, double r, double e, double t, double theta, double
 
 HingeGeometry hingeGeometry(const Hinge& hinge, const Positions& x) {
   HingeGeometry g;
-  const Vec3 a = centroid(hinge.ring, x) - centroid(hinge.ring_a, x);
-  const Vec3 b = centroid(hinge.ring_b, x) - centroid(hinge.ring, x);
+  const Vec3 a = ringCentroid(x, hinge.ring) - ringCentroid(x, hinge.ring_a);
+  const Vec3 b = ringCentroid(x, hinge.ring_b) - ringCentroid(x, hinge.ring);
   const Vec3 normal = a.cross(b);
   const double sine = normal.norm();
   g.deflection_rad = std::atan2(sine, a.dot(b));
@@ -124,7 +116,7 @@ double HingeTerm::compute(StepContext& ctx, Forces& force) {
       // +M n turns segment a towards b, -M n turns b towards a: the fold opens.
       const Positions& x = state.node_position;
       if (distribution_ == HingeTorqueDistribution::HingeRing) {
-        const Vec3 pivot = centroid(hinge.ring, x);
+        const Vec3 pivot = ringCentroid(x, hinge.ring);
         addTorqueAboutPivot(hinge.nodes_a, hinge.ring, pivot, x, ctx.model.node_mass, moment * g.axis, force);
         addTorqueAboutPivot(hinge.nodes_b, hinge.ring, pivot, x, ctx.model.node_mass, -moment * g.axis, force);
       } else {

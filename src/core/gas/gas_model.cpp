@@ -20,13 +20,6 @@ int requireCompartment(const Assembly& assembly, const std::string& name, const 
   return index;
 }
 
-// Centroid of a ring of nodes.
-Vec3 ringCentroid(const IndexList& ring, const Positions& x) {
-  Vec3 c = Vec3::Zero();
-  for (int node : ring) c += x.col(node);
-  return c / static_cast<double>(ring.size());
-}
-
 }  // namespace
 
 int GasModel::valveIndex(const std::string& name) const { return indexByName(valves, name); }
@@ -43,7 +36,7 @@ double compartmentVolume(const GasCompartment& compartment, const Positions& x) 
   }
   // Virtual caps: fans to the ring centroid, signed.
   for (const SignedCap& cap : compartment.caps) {
-    const Vec3 centre = ringCentroid(cap.ring, x);
+    const Vec3 centre = ringCentroid(x, cap.ring);
     const size_t n = cap.ring.size();
     double fan = 0.0;
     for (size_t i = 0; i < n; ++i) {
@@ -76,7 +69,7 @@ void addVolumeGradient(const GasCompartment& compartment, const Positions& x, do
   }
   // Caps: fan triangle (c, r_i, r_i+1) likewise; the centroid's share goes 1/n to each ring node.
   for (const SignedCap& cap : compartment.caps) {
-    const Vec3 centre = ringCentroid(cap.ring, x);
+    const Vec3 centre = ringCentroid(x, cap.ring);
     const size_t n = cap.ring.size();
     Vec3 centre_share = Vec3::Zero();
     for (size_t i = 0; i < n; ++i) {

@@ -53,12 +53,6 @@ double slope(const Flow& flow, double p) {
   return std::abs(flow(p + h) - flow(std::max(p - h, 0.0))) / (p + h - std::max(p - h, 0.0));
 }
 
-Vec3 centroid(const IndexList& ring, const Positions& x) {
-  Vec3 c = Vec3::Zero();
-  for (int node : ring) c += x.col(node);
-  return c / static_cast<double>(ring.size());
-}
-
 }  // namespace
 
 void GasFlows::resize(size_t compartments, size_t valves, size_t passages, size_t vents) {
@@ -331,8 +325,8 @@ GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWo
 }
 
 double passageHingeDeflection(const GasPassage& passage, const Positions& x) {
-  const Vec3 axis_a = centroid(passage.hinge_ring, x) - centroid(passage.hinge_ring_a, x);
-  const Vec3 axis_b = centroid(passage.hinge_ring_b, x) - centroid(passage.hinge_ring, x);
+  const Vec3 axis_a = ringCentroid(x, passage.hinge_ring) - ringCentroid(x, passage.hinge_ring_a);
+  const Vec3 axis_b = ringCentroid(x, passage.hinge_ring_b) - ringCentroid(x, passage.hinge_ring);
   return std::atan2(axis_a.cross(axis_b).norm(), axis_a.dot(axis_b));
 }
 

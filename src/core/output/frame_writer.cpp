@@ -20,14 +20,7 @@ void writeStateFrame(const Model& model, const State& state, const std::string& 
     pressure(0, t) = (c >= 0 && c < static_cast<int>(state.compartment_pressure.size()))
                          ? state.compartment_pressure[static_cast<size_t>(c)] - ambient
                          : 0.0;
-    double worst = -1e300;
-    for (int k = 0; k < 3; ++k) {
-      const int i = a.triangles(k, t), j = a.triangles((k + 1) % 3, t);
-      const double rest2 = (a.unstressed.col(i) - a.unstressed.col(j)).squaredNorm();
-      const double cur2 = (state.node_position.col(i) - state.node_position.col(j)).squaredNorm();
-      worst = std::max(worst, (cur2 - rest2) / (2.0 * rest2));
-    }
-    strain(0, t) = worst;
+    strain(0, t) = maxEdgeGreenStrain(a, state.node_position, t);
     compartment(0, t) = c;
     member(0, t) = a.triangle_member(t);
   }

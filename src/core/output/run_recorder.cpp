@@ -1,9 +1,8 @@
 #include "inflatable_deployment/core/output/run_recorder.hpp"
 
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -17,16 +16,15 @@ namespace core {
 namespace {
 
 void makeDirectory(const std::string& path) {
-  std::string partial;
-  std::stringstream in(path);
-  std::string part;
-  if (!path.empty() && path[0] == '/') partial = "/";
-  while (std::getline(in, part, '/')) {
-    if (part.empty()) continue;
-    partial += part + "/";
-    if (::mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
-      throw Error("cannot create output directory '" + partial + "'");
-  }
+  std::error_code error;
+  std::filesystem::create_directories(path, error);
+  if (error) throw Error("cannot create output directory '" + path + "': " + error.message());
+}
+
+// Moves a completely written `path`.tmp over `path` (atomic on one file system).
+void renameIntoPlace(const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename '" + tmp + "' to '" + path + "'");
 }
 
 std::ofstream openCsv(const std::string& path, const std::string& header) {
@@ -55,12 +53,6 @@ std::string jsonString(const std::string& s) {
     out += c;
   }
   return out + "\"";
-}
-
-Vec3 ringCentroid(const Positions& x, const IndexList& ring) {
-  Vec3 c = Vec3::Zero();
-  for (int n : ring) c += x.col(n);
-  return ring.empty() ? c : Vec3(c / static_cast<double>(ring.size()));
 }
 
 // Resolves the scenario's tracked_nodes: "tip" (tip-ring nodes' first node of every tube),
@@ -104,7 +96,7 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
     out.flush();
     if (!out) throw Error("cannot write '" + tmp + "'");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename '" + tmp + "' to '" + path + "'");
+  renameIntoPlace(path);
 }
 
 RunRecorder::RunRecorder(const Model& model, const std::string& directory) : model_(model), directory_(directory) {
@@ -229,7 +221,7 @@ void RunRecorder::writeFrame(const State& state) {
   // Written beside and renamed into place: an indexed frame is always complete.
   const std::string frame = directory_ + "/" + name;
   writeStateFrame(model_, state, frame + ".tmp");
-  if (std::rename((frame + ".tmp").c_str(), frame.c_str()) != 0) throw Error("cannot rename '" + frame + ".tmp'");
+  renameIntoPlace(frame);
   frame_times_.push_back(state.time_s);
   ++frame_count_;
   // The series index, rewritten whole and renamed into place so that it is always complete.
@@ -240,7 +232,7 @@ void RunRecorder::writeFrame(const State& state) {
   }
   const std::string pvd = directory_ + "/deployment.pvd";
   output::writePvd(pvd + ".tmp", entries);
-  if (std::rename((pvd + ".tmp").c_str(), pvd.c_str()) != 0) throw Error("cannot rename '" + pvd + ".tmp'");
+  renameIntoPlace(pvd);
 }
 
 void RunRecorder::writeDxf(const State& state) {
