@@ -89,11 +89,17 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   memory_begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
 }
 
+void ContactTerm::forget() {
+  std::fill(memory_begin_.begin(), memory_begin_.end(), 0);
+  have_previous_ = false;
+}
+
 long long ContactTerm::bufferGrowths() const {
   return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths();
 }
 
 double ContactTerm::compute(StepContext& ctx, Forces& force) {
+  if (ctx.state.steps == 0) forget();  // a new run (or a reset): no memory of the last one
   return evaluate(ctx.state.node_position, force, ctx.state.contact);
 }
 
@@ -155,14 +161,32 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         const int previous = memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] == t
                                  ? memory_side_[static_cast<std::size_t>(memory_cursor)]
                                  : 0;
-        const int side = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (previous != 0 ? previous : 1));
-        s.memory.push_back({a, t, static_cast<signed char>(side)});
-        if (!p.insideFootprint(kFootprintTolerance)) return;
+        const int remembered = previous > 0 ? 1 : (previous < 0 ? -1 : 0);
+        const int geometric = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (remembered != 0 ? remembered : 1));
+        // A change of side is a crossing only if the node passed through the triangle itself in
+        // the last step (continuous test, no tolerance); sliding round an edge or a crease is not.
+        // A crossed node stays held on its remembered side (code +-2) until it is back there.
+        bool inverted = false;
+        if (remembered != 0 && remembered != geometric) {
+          if (previous == 2 * remembered) {
+            inverted = true;
+          } else if (have_previous_ &&
+                     nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
+                                         previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
+            inverted = true;
+            crossed = true;
+          }
+        }
+        const int side = inverted ? remembered : geometric;
+        s.memory.push_back({a, t, static_cast<signed char>(inverted ? 2 * side : side)});
+        if (!p.insideFootprint(inverted ? kMemoryFootprintTolerance : kFootprintTolerance)) return;
         ++s.candidates;
         s.min_gap = std::min(s.min_gap, distance);
-        if (previous != 0 && previous != side) crossed = true;
-        if (distance >= thickness) return;
-        // Penalty (Eqs 16-17): push A to the side it is on; reaction by barycentric weights.
+        // Penetration h* - side h: h* - |h| on the node's side, h* + |h| for a held crossed node
+        // (continuous through h = 0, so the penalty stays conservative).
+        const double penetration = thickness - static_cast<double>(side) * p.signed_distance;
+        if (!(penetration > 0.0)) return;
+        // Penalty (Eqs 16-17): push A to its side; reaction by barycentric weights.
         ContactRecord r;
         r.nodes[0] = a;
         r.nodes[1] = i;
@@ -175,7 +199,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         r.triangle = t;
         r.normal = static_cast<double>(side) * p.normal;
         r.distance_m = distance;
-        r.penetration_m = thickness - distance;
+        r.penetration_m = penetration;
         r.force = stiffness * r.penetration_m * r.normal;
         r.mass_kg = node_mass_[a];
         s.records.push_back(r);
@@ -333,6 +357,8 @@ double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnosti
   }
   if (active_.capacity() != active_capacity) ++growths_;
 
+  previous_positions_ = x;  // same size every step: no allocation once warm
+  have_previous_ = true;
   diagnostics.active_contacts = static_cast<int>(active_.size());
   diagnostics.edge_edge_contacts = static_cast<int>(active_.size() - node_triangle_contacts);
   diagnostics.total_crossings += diagnostics.crossings;

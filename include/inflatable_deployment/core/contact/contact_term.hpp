@@ -29,9 +29,14 @@
 ///    separation, split by the segment parameters (1 - s, s) and (1 - t, t).
 ///
 /// Side memory: every pair within the band with the projection inside the triangle (tolerance
-/// ContactModel::kMemoryFootprintTolerance) is remembered with its side; a node that is, this
-/// step, inside the footprint of a remembered triangle on the other side counts as a crossing
-/// (ContactDiagnostics::crossings, should stay 0).
+/// ContactModel::kMemoryFootprintTolerance) is remembered with its side. A node found on the
+/// other side of a remembered triangle has crossed it only if, moving linearly over the last
+/// step (all four nodes), it passed through the triangle itself (nodeCrossesTriangle(), no
+/// tolerance); then it counts as a crossing (ContactDiagnostics::crossings, should stay 0) and
+/// is held: its penalty keeps pushing it back to the remembered side, with penetration
+/// h* - side h = h* + |h| (continuous through the plane, so still conservative), until it is back
+/// or leaves the band. A side change without passing through the triangle (sliding round an
+/// edge or a crease of the other layer) just updates the memory: it is not a crossing.
 ///
 /// Determinism: each thread handles one contiguous range of nodes (static schedule) and writes
 /// its own record list; forces and energy are then accumulated serially in node order, so the
@@ -100,6 +105,8 @@ class ContactTerm : public ForceTerm {
   const Eigen::Matrix2Xi& edges() const { return edges_; }
   /// Number of times a buffer had to grow (constant once warmed up: no allocation per step).
   long long bufferGrowths() const;
+  /// Drops the side memory and the previous positions (compute() does this at step 0).
+  void forget();
 
  private:
   struct Memory {
@@ -141,6 +148,8 @@ class ContactTerm : public ForceTerm {
   std::vector<int> memory_triangle_;
   std::vector<signed char> memory_side_;
   std::vector<ContactRecord> active_;
+  Positions previous_positions_;           ///< x of the last evaluation [m] (continuous crossing test)
+  bool have_previous_ = false;
   long long growths_ = 0;
 };
 

@@ -48,6 +48,49 @@ inline bool nodeTriangleProximity(const Vec3& x_a, const Vec3& x_i, const Vec3& 
   return std::isfinite(out.signed_distance);
 }
 
+/// Continuous test: with every node moving linearly from its position 0 to its position 1
+/// (one step), does node A pass through triangle IJK, i.e. is there a time s in [0, 1] at which A
+/// lies in the triangle's plane with its projection inside (weights >= -tolerance)? The
+/// coplanarity function n(s) . (A(s) - I(s)) is a cubic in s; it is sampled at kSamples
+/// sub-intervals and every sign change is bisected (a root pair inside one sub-interval, a node
+/// touching and leaving the plane within 1/16 of a step, is missed: it did not pass through).
+inline bool nodeCrossesTriangle(const Vec3& a0, const Vec3& i0, const Vec3& j0, const Vec3& k0, const Vec3& a1,
+                                const Vec3& i1, const Vec3& j1, const Vec3& k1, double tolerance) {
+  constexpr int kSamples = 16;
+  auto at = [&](double s, Vec3& a, Vec3& i, Vec3& j, Vec3& k) {
+    a = a0 + s * (a1 - a0);
+    i = i0 + s * (i1 - i0);
+    j = j0 + s * (j1 - j0);
+    k = k0 + s * (k1 - k0);
+    return (j - i).cross(k - i).dot(a - i);
+  };
+  Vec3 a, i, j, k;
+  double lo = 0.0, f_lo = at(0.0, a, i, j, k);
+  for (int q = 1; q <= kSamples; ++q) {
+    const double hi = static_cast<double>(q) / kSamples;
+    const double f_hi = at(hi, a, i, j, k);
+    if (f_lo == 0.0 || f_lo * f_hi < 0.0) {
+      double left = lo, right = hi, f_left = f_lo;
+      for (int it = 0; it < 40 && f_left != 0.0; ++it) {
+        const double mid = 0.5 * (left + right);
+        const double f_mid = at(mid, a, i, j, k);
+        if (f_left * f_mid <= 0.0) {
+          right = mid;
+        } else {
+          left = mid;
+          f_left = f_mid;
+        }
+      }
+      at(f_left == 0.0 ? left : 0.5 * (left + right), a, i, j, k);
+      NodeTriangleProximity p;
+      if (nodeTriangleProximity(a, i, j, k, p) && p.insideFootprint(tolerance)) return true;
+    }
+    lo = hi;
+    f_lo = f_hi;
+  }
+  return false;
+}
+
 /// Bounding box of every point within `band` of the plane of triangle (a, b, c) whose projection
 /// has barycentric weights >= -tolerance: the triangle's box grown per axis by
 /// band + 2 tolerance x its extent (a weight of -tolerance moves the point by at most
