@@ -118,7 +118,10 @@ valve_schedule:                       # tubes and torus first, then the lens
   - {time_s: 0.0, valve: torus_inlet_16, action: open}
   - {time_s: 2.0, valve: lens_inlet, action: open}
 
-membrane: {wrinkling: true, slack_residual_factor: 0.001}
+# Slack residual 1e-5 (not the default 1e-3): the stowed lens is drawn in to half its size, and at
+# 1e-3 the residual stiffness of its slack, strongly compressed triangles stores 4.6 kJ (SVK energy
+# of Green strains near -0.375) that it releases in the first milliseconds (lens nodes at 28 m/s).
+membrane: {wrinkling: true, slack_residual_factor: 1.0e-5}
 hinges: {enabled: true, exponent_coefficient: 3.12}
 damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_proportional_ratio: 2.0e-6}
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}

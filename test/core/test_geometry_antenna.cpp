@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "inflatable_deployment/core/contact/contact_model.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 
@@ -144,11 +145,15 @@ TEST(GeometryAntenna, StowageAndFoldQuality) {
   }
   const auto reports = foldReports(a, 0.05);
   printFoldReports(std::cout, reports);
-  // Whole-assembly clearance: no two non-adjacent triangles closer than h* = 0.5 x canopy offset.
+  // Whole-assembly clearance: no two non-adjacent triangles closer than the contact thickness h*
+  // the default rule derives (half the smallest layer spacing: the tube crease layers, 0.32 mm).
   std::pair<int, int> pair{-1, -1};
   const double d = minNonAdjacentDistance(a.folded, a.triangles, 0.05, {}, &pair);
-  std::cout << "min non-adjacent distance " << d << " m (triangles " << pair.first << ", " << pair.second << ")\n";
-  EXPECT_GT(d, 0.5e-3);
+  const double thickness = contact::ContactModel::resolve(ContactParams{}, a).thickness_m;
+  std::cout << "min non-adjacent distance " << d << " m (triangles " << pair.first << ", " << pair.second << "), h* "
+            << thickness << " m\n";
+  EXPECT_GT(thickness, 1e-4);
+  EXPECT_GT(d, thickness);
 }
 
 TEST(GeometryAntenna, ClosedCompartmentsAndJoints) {

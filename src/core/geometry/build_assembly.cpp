@@ -181,27 +181,21 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   MemberGeometry g_torus = geometry::torusUnstressed(*torus, up);
   MemberGeometry g_lens = geometry::lensUnstressed(*lens, up);
 
+  double folded_axis_radius = big_r;
   // Folded torus at the bottom of the stowage (lowest node at z = 0), low vertices at the tube
   // azimuths (vertex 0 on +x).
-  double vertex_low_z = 0.0;
-  double folded_axis_radius = big_r;
   if (torus->fold.pattern == FoldPattern::Zigzag) {
     geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
     const double lift = -g_torus.folded.row(2).minCoeff();
     geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), lift, g_torus);
-    vertex_low_z = lift - 0.5 * geometry::ZigzagPolygon{big_r, torus->fold.sides, torus->fold.folded_axis_radius_m, true}.height();
     folded_axis_radius = torus->fold.folded_axis_radius_m;
     if (torus->fold.sides % 3 != 0 || (torus->fold.sides / 3) % 2 != 0) {
       throw ConfigError(torus->name + ".fold.sides", toText(torus->fold.sides), "a multiple of 6 (low vertices at the three tube azimuths)");
     }
   }
-  // Folded tubes: Z-folds in their radial plane (fold axis tangential) from the base circle to a
-  // tip inside the V of the torus low vertex; segment ends alternate between z = 0 and z = h,
-  // drifting outwards by d, the last segment reaching (r_tip, z_tip).
+  // Folded tubes: Z-folds in their radial plane (fold axis tangential), see below.
   std::vector<MemberGeometry> g_tubes;
   double tube_top = 0.0;
-  const double r_tip = folded_axis_radius;
-  const double z_tip = vertex_low_z + o.tube_tip_above_vertex_m;
   for (size_t i = 0; i < 3; ++i) {
     const MemberParams& m = *tubes[i];
     if (std::abs(m.length_m - l_tube) > 1e-9) throw ConfigError(m.name + ".length_m", toText(m.length_m), "the same length for all tubes");
@@ -217,23 +211,36 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     MemberGeometry g = geometry::tubeUnstressed(m, p);
     const int k = m.fold.pattern == FoldPattern::ZFold ? m.fold.segments : 1;
     if (k > 1) {
+      // Band 0 continues the fixed round base along the design axis (base and first crease ring
+      // aligned: the band is not twisted). The third crease is at the level of the first, 2 d
+      // further out; the bottom crease between them is the lower intersection of the two circles
+      // of radius L_s (a vertical fold); the last segment comes down from the third crease to the
+      // tip tube_tip_inside_torus_m inside the folded torus axis radius, below the torus. Every segment keeps
+      // its length L_s.
       const double ls = m.length_m / k;
-      // Fixed point for the drift d: k-1 equal segments, the last one closing on the tip.
-      double d = (r_tip - rb) / k, h = ls, d_last = d;
-      for (int it = 0; it < 100; ++it) {
-        h = std::sqrt(std::max(0.0, ls * ls - d * d));
-        const double start_z = ((k - 1) % 2 == 1) ? h : 0.0;
-        const double dz = z_tip - start_z;
-        d_last = std::sqrt(std::max(0.0, ls * ls - dz * dz));
-        d = (r_tip - rb - d_last) / (k - 1);
+      const Vec3 first = base + ls * p.e3;
+      const double r1 = first.dot(er), z1 = first.z();
+      const double r3 = r1 + 2.0 * o.tube_fold_drift_m;
+      const double r_tip = folded_axis_radius - o.tube_tip_inside_torus_m;
+      const double reach = r_tip - r3;
+      if (k != 4 || !(reach > 0.0 && reach < ls)) {
+        throw ConfigError(m.name + ".fold.segments", toText(k),
+                          "4 segments for the iae_antenna layout, the last one reaching the folded torus axis radius " +
+                              toText(folded_axis_radius) + " m");
       }
-      std::vector<Vec3> v;
-      for (int s = 0; s < k; ++s) v.push_back(base + s * d * er + ((s % 2 == 1) ? h : 0.0) * Vec3::UnitZ());
-      v.push_back(r_tip * er + z_tip * Vec3::UnitZ());
-      if (!(d > 0.0) || std::abs((v[k] - v[k - 1]).norm() - ls) > 1e-6 * ls) {
-        throw ConfigError(m.name + ".length_m", toText(m.length_m), "a tube long enough to Z-fold from the base circle to the folded torus");
-      }
-      geometry::foldTube(m, o, v, ephi, g);
+      const double z3 = z1;
+      const double z_tip = z3 - std::sqrt(ls * ls - reach * reach);
+      const Eigen::Vector2d p1(r1, z1), p3(r3, z3), mid = 0.5 * (p1 + p3);
+      const double chord = (p3 - p1).norm();
+      Eigen::Vector2d perp((p3 - p1).y(), -(p3 - p1).x());
+      perp.normalize();
+      if (perp.y() > 0.0) perp = -perp;  // the lower (bottom) fold
+      const Eigen::Vector2d p2 = mid + std::sqrt(ls * ls - 0.25 * chord * chord) * perp;
+      std::vector<Vec3> v{base, first, p2.x() * er + p2.y() * Vec3::UnitZ(), r3 * er + z3 * Vec3::UnitZ(),
+                          r_tip * er + z_tip * Vec3::UnitZ()};
+      geometry::FoldOptions tube_options = o;
+      tube_options.tube_crease_gap_ratio = o.antenna_tube_crease_gap_ratio;
+      geometry::foldTube(m, tube_options, v, ephi, g);
     }
     tube_top = std::max(tube_top, g.folded.row(2).maxCoeff());
     g_tubes.push_back(g);

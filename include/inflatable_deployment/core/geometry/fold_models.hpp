@@ -86,7 +86,14 @@ struct FoldOptions {
   double lens_max_height_m = 0.45;    ///< folded lens height budget [m]
   // IAE antenna layout (METHOD 1.5)
   double base_circle_radius_m = 0.12; ///< tube bottoms on this circle about the base point [m]
-  double tube_tip_above_vertex_m = 0.2;   ///< folded tube tips this far above their torus low vertex, inside its V [m]
+  /// Antenna tubes (one band of triangles per segment at paper resolution): crease layer gap / R1
+  /// [-]. A band between a ring perpendicular to it (the fixed round base) and an edge-on crease
+  /// ring is sheared by about gap / ring chord: measured per tube, 0.25 stores 1.13 kJ, 0.1 (6 mm
+  /// for R1 = 60 mm) 191 J, 0.05 56 J; 0.1 leaves the layers 0.32 mm apart (h* 0.16 mm) and
+  /// gave the fewest crossings in the first 10 ms of the antenna run (75 against 99 and 129).
+  double antenna_tube_crease_gap_ratio = 0.1;
+  double tube_tip_inside_torus_m = 0.3;  ///< antenna tubes: folded tips this far inside the folded torus axis radius [m]
+  double tube_fold_drift_m = 0.1;     ///< antenna tubes: the third crease this much further out than the first, per segment [m]
   double stowage_clearance_m = 0.03;  ///< vertical gaps between stowed members [m]
 };
 
