@@ -110,7 +110,9 @@ TEST(ContactDynamics, MembraneDroppedOntoAFoldedCopyOfItselfSettlesWithoutCrossi
   const int centre = a.members[2].first_node + 4 * 9 + 4;
   const int fold_top = a.members[1].first_node + 4 * 9 + 6, fold_bottom = a.members[1].first_node + 4 * 9 + 2;
   EXPECT_LT(vel.colwise().norm().mean(), 0.01);
-  EXPECT_LT(std::abs(vel(2, centre)), 0.005);  // (frictionless: it may still slide in-plane)
+  // (Frictionless: it may still slide in-plane. Measured 7.2 mm/s vertical at 1.6 s with the
+  // footprint ramp, whose lateral forces keep the overhanging flaps moving; under 5 before.)
+  EXPECT_LT(std::abs(vel(2, centre)), 0.01);
   // Measured: floor 0, folded layers 0.0099 and 0.0198, square 0.0298 [m].
   EXPECT_NEAR(pos(2, fold_bottom), thickness, 0.1 * thickness);
   EXPECT_NEAR(pos(2, fold_top) - pos(2, fold_bottom), thickness, 0.1 * thickness);

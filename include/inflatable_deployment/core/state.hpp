@@ -34,7 +34,7 @@ struct EnergyState {
 struct ContactDiagnostics {
   int active_contacts = 0;        ///< node-triangle pairs within h*
   double min_gap_m = 0.0;         ///< smallest |h| among candidate pairs [m] (inf if none)
-  double max_penetration_m = 0.0; ///< deepest h* - |h| among active pairs [m]
+  double max_penetration_m = 0.0; ///< deepest h* - |h| among active pairs inside their triangle [m]
   int crossings = 0;              ///< nodes that changed side of a nearby triangle this step (should stay 0)
   long long total_crossings = 0;  ///< cumulative over the run
   int candidate_pairs = 0;        ///< node-triangle pairs within the memory band 1.5 h*, projection inside

@@ -50,6 +50,15 @@ InterpenetrationError pairError(const Assembly& assembly, const NodeTrianglePair
 
 }  // namespace
 
+double referenceGaugePressure(const Scenario& scenario) {
+  double p = 0.0;
+  for (const ValveParams& v : scenario.valves) {
+    const double absolute = v.mode == ValveMode::Regulator ? v.target_pressure_pa : v.supply_pressure_pa;
+    p = std::max(p, absolute - scenario.gas.ambient_pressure_pa);
+  }
+  return p;
+}
+
 int memberOfNode(const Assembly& assembly, int node) {
   for (std::size_t m = 0; m < assembly.members.size(); ++m) {
     const MemberMesh& member = assembly.members[m];
@@ -165,7 +174,9 @@ std::string ContactModel::describe() const {
   out << "contact: " << (enabled ? "on" : "off") << ", h* = " << thickness_m << " m ("
       << (thickness_derived ? "derived" : "given") << "; folded layer spacing " << folded_layer_spacing_m
       << " m, smallest edge " << smallest_edge_m << " m), k = " << stiffness_n_m << " N/m ("
-      << (stiffness_derived ? "derived, E t" : "given") << "), damping ratio " << damping_ratio << ", edge-edge "
+      << (stiffness_derived ? "derived, E t" : "given") << (stiffness_max_n_m > stiffness_n_m ? "; pressure-scaled up to " : "");
+  if (stiffness_max_n_m > stiffness_n_m) out << stiffness_max_n_m << " N/m";
+  out << "), damping ratio " << damping_ratio << ", edge-edge "
       << (edge_edge ? "on" : "off") << ", cell " << cell_size_m << " m";
   return out.str();
 }

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/integrator.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -74,6 +75,33 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   if (parameters_.enabled) checkConfigurationFreeOfContact(parameters_, model.assembly);
 
   node_mass_ = model.node_mass.size() == num_nodes_ ? model.node_mass : Eigen::VectorXd::Zero(num_nodes_);
+  node_stiffness_ = Eigen::VectorXd::Constant(num_nodes_, parameters_.stiffness_n_m);
+  if (parameters_.stiffness_derived && parameters_.enabled && num_nodes_ > 0 && model.node_mass.size() == num_nodes_) {
+    // Pressure-scaled penalty (see contact_model.hpp): hold the reference gauge pressure on the
+    // node's tributary area at h*/2, within kStableStiffnessFraction m / dt^2, never below E t.
+    const double p_ref = referenceGaugePressure(model.scenario);
+    double dt = 0.0;
+    try {
+      dt = chooseTimeStep(model.scenario.integrator, estimateStableTimeStep(model)).substep_s;
+    } catch (const Error&) {
+      dt = 0.0;  // the Simulator reports a bad step; keep E t here
+    }
+    if (p_ref > 0.0 && dt > 0.0) {
+      Eigen::VectorXd area = Eigen::VectorXd::Zero(num_nodes_);
+      const Positions& x0 = model.assembly.unstressed;
+      for (int t = 0; t < triangles_.cols(); ++t) {
+        const double third = (x0.col(triangles_(1, t)) - x0.col(triangles_(0, t))).cross(x0.col(triangles_(2, t)) - x0.col(triangles_(0, t))).norm() / 6.0;
+        for (int v = 0; v < 3; ++v) area[triangles_(v, t)] += third;
+      }
+      for (int n = 0; n < num_nodes_; ++n) {
+        const double by_pressure = 2.0 * p_ref * area[n] / parameters_.thickness_m;
+        const double stable = ContactModel::kStableStiffnessFraction * node_mass_[n] / (dt * dt);
+        node_stiffness_[n] = std::max(parameters_.stiffness_n_m, std::min(by_pressure, stable));
+      }
+      parameters_.stiffness_max_n_m = node_stiffness_.maxCoeff();
+    }
+  }
+  parameters_.stiffness_max_n_m = std::max(parameters_.stiffness_max_n_m, parameters_.stiffness_n_m);
   const int num_triangles = static_cast<int>(triangles_.cols());
   box_lower_.resize(3, num_triangles);
   box_upper_.resize(3, num_triangles);
@@ -123,7 +151,6 @@ void ContactTerm::updateBoxes(const Positions& x) {
 void ContactTerm::nodeTrianglePass(const Positions& x) {
   const double thickness = parameters_.thickness_m;
   const double band = parameters_.memory_band_m;
-  const double stiffness = parameters_.stiffness_n_m;
   for (ThreadScratch& s : scratch_) {
     s.records.clear();
     s.memory.clear();
@@ -140,6 +167,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
+      const double stiffness = node_stiffness_[a];
       bool crossed = false;
       const std::size_t first_record = s.records.size();
       int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
@@ -186,6 +214,27 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         // (continuous through h = 0, so the penalty stays conservative).
         const double penetration = thickness - static_cast<double>(side) * p.signed_distance;
         if (!(penetration > 0.0)) return;
+        // Footprint ramp: outside the triangle (smallest weight w in [-tol, 0]) the potential
+        // fades smoothly, 1/2 k pen^2 phi(w), so a node entering a footprint sideways within h*
+        // does not meet a step of potential; phi's gradient is a lateral force off the edge.
+        double phi = 1.0, lateral_scale = 0.0;
+        Vec3 lateral = Vec3::Zero();
+        if (!inverted) {
+          const double w[3] = {p.weight_i, p.weight_j, p.weight_k};
+          const int m = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
+          if (w[m] < 0.0) {
+            const double u = (w[m] + kFootprintTolerance) / kFootprintTolerance;  // in (0, 1)
+            phi = u * u * (3.0 - 2.0 * u);
+            lateral_scale = 6.0 * u * (1.0 - u) / kFootprintTolerance;  // dphi/dw
+            // Gradient of w_m in A: from the opposite edge towards vertex m, magnitude 1 / height.
+            const int corner[3] = {i, j, k};
+            const Vec3 vm = x.col(corner[m]), e0 = x.col(corner[(m + 1) % 3]), e1 = x.col(corner[(m + 2) % 3]);
+            const Vec3 edge = e1 - e0;
+            const Vec3 foot = e0 + (vm - e0).dot(edge) / edge.squaredNorm() * edge;
+            const Vec3 altitude = vm - foot;
+            lateral = altitude / altitude.squaredNorm();
+          }
+        }
         // Penalty (Eqs 16-17): push A to its side; reaction by barycentric weights.
         ContactRecord r;
         r.nodes[0] = a;
@@ -200,7 +249,11 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         r.normal = static_cast<double>(side) * p.normal;
         r.distance_m = distance;
         r.penetration_m = penetration;
-        r.force = stiffness * r.penetration_m * r.normal;
+        r.footprint_weight = phi;
+        // -grad of 1/2 k pen^2 phi on A: normal push k pen phi, lateral -1/2 k pen^2 phi' grad w
+        // (pushes A off the edge); the triangle takes the reaction by the same weights.
+        r.force = stiffness * penetration * phi * r.normal - 0.5 * stiffness * penetration * penetration * lateral_scale * lateral;
+        r.stiffness_n_m = stiffness;
         r.mass_kg = node_mass_[a];
         s.records.push_back(r);
       });
@@ -228,7 +281,6 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
 void ContactTerm::edgeEdgePass(const Positions& x) {
   const int num_edges = static_cast<int>(edges_.cols());
   const double thickness = parameters_.thickness_m;
-  const double stiffness = parameters_.stiffness_n_m;
   const Vec3 inflate = Vec3::Constant(thickness);
 #pragma omp parallel for schedule(static) if (num_edges >= kParallelThreshold)
   for (int e = 0; e < num_edges; ++e) {
@@ -278,6 +330,9 @@ void ContactTerm::edgeEdgePass(const Positions& x) {
               r.normal = p.separation / p.distance;
               r.distance_m = p.distance;
               r.penetration_m = thickness - p.distance;
+              const double stiffness = std::min(std::min(node_stiffness_[p0], node_stiffness_[p1]),
+                                                std::min(node_stiffness_[q0], node_stiffness_[q1]));
+              r.stiffness_n_m = stiffness;
               r.force = stiffness * r.penetration_m * r.normal;
               r.mass_kg = (1.0 - p.s) * node_mass_[p0] + p.s * node_mass_[p1];
               s.records.push_back(r);
@@ -332,13 +387,13 @@ double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnosti
   if (parameters_.edge_edge) edgeEdgePass(x);
 
   // Accumulate in fixed order (node-triangle in node order, then edge-edge in edge order).
-  const double half_stiffness = 0.5 * parameters_.stiffness_n_m;
   double energy = 0.0;
   const std::size_t active_capacity = active_.capacity();
   auto apply = [&](const ContactRecord& r) {
     for (int m = 0; m < 4; ++m) force.col(r.nodes[m]) += r.coefficient[m] * r.force;
-    energy += half_stiffness * r.penetration_m * r.penetration_m;
-    diagnostics.max_penetration_m = std::max(diagnostics.max_penetration_m, r.penetration_m);
+    energy += 0.5 * r.stiffness_n_m * r.penetration_m * r.penetration_m * r.footprint_weight;
+    // Penetration proper: inside the triangle (a node beside it, on the fading ramp, is not in it).
+    if (r.footprint_weight >= 1.0) diagnostics.max_penetration_m = std::max(diagnostics.max_penetration_m, r.penetration_m);
     active_.push_back(r);
   };
   for (const ThreadScratch& s : scratch_) {
@@ -383,11 +438,10 @@ double ContactDampingTerm::compute(StepContext& ctx, Forces& force) {
 void ContactDampingTerm::evaluate(const Velocities& v, Forces& force) const {
   const double ratio = contact_.parameters().damping_ratio;
   if (!(ratio > 0.0)) return;
-  const double stiffness = contact_.parameters().stiffness_n_m;
   for (const ContactRecord& r : contact_.activeContacts()) {
     Vec3 relative = Vec3::Zero();
     for (int m = 0; m < 4; ++m) relative += r.coefficient[m] * v.col(r.nodes[m]);
-    const double damping = 2.0 * ratio * std::sqrt(stiffness * r.mass_kg);  // [N s/m]
+    const double damping = 2.0 * ratio * std::sqrt(r.stiffness_n_m * r.mass_kg) * r.footprint_weight;  // [N s/m]
     const Vec3 f = -damping * r.normal.dot(relative) * r.normal;
     for (int m = 0; m < 4; ++m) force.col(r.nodes[m]) += r.coefficient[m] * f;
   }

@@ -19,7 +19,17 @@
 ///   sqrt(1 - nu^2) ~ 0.6 whatever the material and mesh size (0.8 for a node pressed from both
 ///   sides): stable (< 2) with margin, the contact never sets the time step. (Measured in
 ///   test_contact_simulator: energy books within 2.4 % during the impact, 0.5 % at rest.)
-/// - Contact damping: c = 2 damping_ratio sqrt(k m_A) [N s/m], m_A the mass of the node.
+///   Pressure scaling (ContactTerm, when k is derived): a coarse mesh's node carries far more
+///   pressure load than E t h* (antenna at paper resolution: 23.6 kPa x 0.1 m^2 = 2.4 kN against
+///   49 N), so each node's contacts get
+///     k_A = max( E t, min( 2 p_ref A_A / h*, kStableStiffnessFraction m_A / dt^2 ) ),
+///   p_ref the largest regulator target (else supply) gauge pressure of the scenario's valves,
+///   A_A the node's tributary area (a third of its unstressed triangles): the reference pressure
+///   is held at h*/2 of penetration, as long as the contact adds at most
+///   2 kStableStiffnessFraction to (omega dt)^2 (a node pressed from both sides): it never sets
+///   the time step (LS-DYNA's "soft constraint" penalty is the same m / dt^2 scaling). On fine
+///   meshes E t dominates (validation tube: 2 p A / h* = 1.0e4 < E t = 1.1e4 N/m).
+/// - Contact damping: c = 2 damping_ratio sqrt(k_A m_A) [N s/m], m_A the mass of the node.
 /// - Memory band 1.5 h*: node-triangle pairs closer than this are remembered (with their side)
 ///   to count crossings, and the broad phase inflates every triangle box by it (and by the
 ///   footprint tolerance, see proximity.hpp footprintBox()).
@@ -72,6 +82,9 @@ struct ContactModel {
   static constexpr double kEdgeFraction = 0.5;     ///< h* <= this x smallest folded edge
   static constexpr double kMemoryBandFactor = 1.5; ///< pairs within this x h* keep side memory
   static constexpr double kCellFactor = 1.5;       ///< hash cell = this x max(mean edge, 2 x memory band)
+  /// Pressure-scaled penalty cap, k_A <= this x m_A / dt^2 [-] (membrane at 0.9 of its limit:
+  /// (omega dt)^2 = 1.8^2 + 2 x 0.15 = 3.54, omega dt = 1.88 < 2).
+  static constexpr double kStableStiffnessFraction = 0.15;
   /// Barycentric tolerance of "projection inside the triangle" [-] (all weights >= -this).
   /// Without it a node facing a vertex or a crease of a bent layer can project outside every
   /// triangle around it and slip through; the overlapping footprints this creates are merged
@@ -83,7 +96,8 @@ struct ContactModel {
 
   bool enabled = true;
   double thickness_m = 0.0;          ///< h* [m]
-  double stiffness_n_m = 0.0;        ///< k_contact [N/m]
+  double stiffness_n_m = 0.0;        ///< k_contact [N/m] (E t, the floor of the pressure-scaled rule)
+  double stiffness_max_n_m = 0.0;    ///< largest per-node stiffness in use [N/m] (set by ContactTerm)
   double damping_ratio = 0.0;        ///< fraction of critical [-]
   bool edge_edge = false;            ///< edge-edge proximity on
   double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]
@@ -104,6 +118,10 @@ struct ContactModel {
   /// One line for logs: "contact: h* = ... m (derived: ...), k = ... N/m ...".
   std::string describe() const;
 };
+
+/// Reference gauge pressure of the pressure-scaled penalty [Pa]: the largest regulator target
+/// (supply for the other valve modes) of the scenario's valves minus the ambient pressure, 0 if none.
+double referenceGaugePressure(const Scenario& scenario);
 
 /// Member of a node (by Assembly::members ranges), -1 if none.
 int memberOfNode(const Assembly& assembly, int node);

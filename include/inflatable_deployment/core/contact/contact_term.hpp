@@ -20,6 +20,11 @@
 ///    (sum zero: linear momentum conserved), potential 1/2 k (h* - |h|)^2 per active pair,
 ///    returned by compute(). These forces are exactly minus the gradient of that potential (the
 ///    tilt of n does not change h to first order while the projection is inside).
+///    Outside the triangle but within the tolerance (smallest weight w in [-tol, 0)) the
+///    potential is faded by phi = smoothstep((w + tol) / tol), and f_A gains the lateral part
+///    -1/2 k pen^2 phi'(w) grad_A w (off the edge), its reaction again by the weights: without
+///    the ramp a node entering a footprint sideways within h* met a step of potential (measured:
+///    the validation tube's energy balance error, 0.4 % without contact, was 20 % with it).
 /// 4. A projection near an edge or vertex shared by several triangles (within the tolerance of
 ///    each) is one contact: per node, records are taken in decreasing order of their smallest
 ///    weight, and one is dropped if a kept one (same side) holds every vertex whose weight
@@ -71,8 +76,10 @@ struct ContactRecord {
   Vec3 normal = Vec3::Zero();  ///< unit direction of the force on nodes[0] [-]
   double distance_m = 0.0;     ///< |h| (or edge distance) [m]
   double penetration_m = 0.0;  ///< h* - |h| > 0 [m]
-  Vec3 force = Vec3::Zero();   ///< k (h* - |h|) normal [N]
+  Vec3 force = Vec3::Zero();   ///< force on nodes[0]: k pen phi normal, plus the ramp's lateral part [N]
+  double footprint_weight = 1.0;  ///< phi of the footprint ramp (node-triangle), 1 inside the triangle [-]
   double mass_kg = 0.0;        ///< mass used for the critical damping [kg]
+  double stiffness_n_m = 0.0;  ///< penalty stiffness of this contact (node A's) [N/m]
 };
 
 class ContactTerm : public ForceTerm {
@@ -95,6 +102,8 @@ class ContactTerm : public ForceTerm {
   double evaluate(const Positions& positions, Forces& force, ContactDiagnostics& diagnostics);
 
   const ContactModel& parameters() const { return parameters_; }
+  /// Penalty stiffness of node n's contacts [N/m] (E t, or the pressure-scaled rule).
+  double nodeStiffness(int n) const { return node_stiffness_[n]; }
   /// Active contacts of the last evaluation, node-triangle ones in node order, then edge-edge.
   const std::vector<ContactRecord>& activeContacts() const { return active_; }
   /// The remembered node-triangle pairs of the last evaluation, as (node, triangle), ordered by
@@ -133,6 +142,7 @@ class ContactTerm : public ForceTerm {
   ContactModel parameters_;
   Triangles triangles_;            ///< 3 x num_triangles (copied from the assembly)
   Eigen::VectorXd node_mass_;      ///< [kg] (num_nodes)
+  Eigen::VectorXd node_stiffness_; ///< penalty stiffness of each node's contacts [N/m] (num_nodes)
   int num_nodes_ = 0;
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
