@@ -100,14 +100,17 @@ passages:
   - {name: torus_passage_22, from: torus_21, to: torus_22, hinge: torus_hinge_22, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
   - {name: torus_passage_23, from: torus_22, to: torus_23, hinge: torus_hinge_23, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
 
+# Inlets sized so the whole schedule fits the 5 s run: a tube (0.091 m^3, 4 compartments) reaches
+# 23.6 kPa in about 4 s through 2e-5 m^2; the torus (1.12 m^3) in about 3.5 s through three of
+# 6e-5 m^2; the lens (8.5 m^3 to 100 Pa, 10 g of N2) in about 2.5 s through 3e-4 m^2 from 2 s.
 valves:
   - {name: tube_1_inlet, compartment: tube_1_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
   - {name: tube_2_inlet, compartment: tube_2_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
   - {name: tube_3_inlet, compartment: tube_3_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
-  - {name: torus_inlet_0, compartment: torus_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
-  - {name: torus_inlet_8, compartment: torus_8, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
-  - {name: torus_inlet_16, compartment: torus_16, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
-  - {name: lens_inlet, compartment: lens, mode: regulator, supply_pressure_pa: 10000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 100.0}
+  - {name: torus_inlet_0, compartment: torus_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 6.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: torus_inlet_8, compartment: torus_8, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 6.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: torus_inlet_16, compartment: torus_16, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 6.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
+  - {name: lens_inlet, compartment: lens, mode: regulator, supply_pressure_pa: 10000.0, supply_temperature_k: 293.15, area_m2: 3.0e-4, discharge_coefficient: 0.6, target_pressure_pa: 100.0}
 
 valve_schedule:                       # tubes and torus first, then the lens
   - {time_s: 0.0, valve: tube_1_inlet, action: open}
@@ -127,7 +130,7 @@ damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
 joints: {closing_time_s: 1.0}              # stowed ties and cables drawn in to their design length over 1 s
 gravity: {enabled: false}
-integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 4.0, threads: 0}
+integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 5.0, threads: 0}
 output:
   frame_interval_s: 0.05
   history_interval_s: 0.005
