@@ -491,3 +491,73 @@ TEST(ContactForce, AlignedLayersGiveOneContactPerNodeOnSharedEdgesAndVertices) {
   term.evaluate(z, f, d);
   EXPECT_EQ(d.active_contacts, 30 + 30);  // the 6 upper nodes beyond the lower edge see nothing
 }
+
+TEST(ContactCrossing, ContinuousTestFindsPassagesThroughTheTriangleOnly) {
+  const Vec3 i(0, 0, 0), j(1, 0, 0), k(0, 1, 0);
+  // Straight through the interior within one step: crossed.
+  EXPECT_TRUE(nodeCrossesTriangle(Vec3(0.2, 0.2, 1e-4), i, j, k, Vec3(0.2, 0.2, -1e-4), i, j, k, 0.0));
+  // Through the plane beside the triangle (past its hypotenuse): not a crossing.
+  EXPECT_FALSE(nodeCrossesTriangle(Vec3(0.6, 0.6, 1e-4), i, j, k, Vec3(0.6, 0.6, -1e-4), i, j, k, 0.0));
+  // The node stays on its side: no crossing.
+  EXPECT_FALSE(nodeCrossesTriangle(Vec3(0.2, 0.2, 1e-4), i, j, k, Vec3(0.3, 0.2, 2e-5), i, j, k, 0.0));
+  // The triangle sweeps through a resting node: crossed (all four nodes move).
+  const Vec3 up(0, 0, 2e-4);
+  EXPECT_TRUE(nodeCrossesTriangle(Vec3(0.2, 0.2, 1e-4), i, j, k, Vec3(0.2, 0.2, 1e-4), i + up, j + up, k + up, 0.0));
+  // Sliding in the plane round an edge into the footprint while changing side only outside it:
+  // the node crosses the plane at x = 1.0, y = 0.1 (outside), then enters the footprint above it.
+  EXPECT_FALSE(nodeCrossesTriangle(Vec3(1.2, 0.1, -1e-4), i, j, k, Vec3(0.4, 0.1, 3e-4), i, j, k, 0.0));
+  // The same path crossing the plane inside (at x = 0.8): crossed.
+  EXPECT_TRUE(nodeCrossesTriangle(Vec3(1.2, 0.1, -1e-4), i, j, k, Vec3(0.4, 0.1, 1e-4), i, j, k, 0.0));
+}
+
+TEST(ContactForce, FootprintRampIsContinuousAndItsNodeForceIsTheGradient) {
+  // A node at h = 0.05 < h* = 0.2 moving sideways off the edge x + y = 1 of the triangle
+  // (0,0,0) (1,0,0) (0,1,0): the potential fades from 1/2 k pen^2 to 0 over the tolerance
+  // band, continuously, and the force on the node is minus the gradient of that potential in all
+  // three directions (the lateral part included).
+  Assembly a = emptyAssembly();
+  Positions tri(3, 3);
+  tri << 0, 1, 0, 0, 0, 1, 0, 0, 0;
+  Triangles t(3, 1);
+  t << 0, 1, 2;
+  addMember(a, "sheet", tri, t);
+  Positions probe(3, 1);
+  probe << 0.3, 0.3, 0.5;
+  addMember(a, "probe", probe, Triangles(3, 0));
+  const Model model = makeModel(a, 1.0);
+  ContactTerm term(model, givenParameters(a, 0.2, 500.0));
+  const double tol = ContactModel::kFootprintTolerance, h = 0.05, full = 0.5 * 500.0 * 0.15 * 0.15;
+  // Along the diagonal s: the smallest weight is w_i = 1 - 2 s (s = 0.5 on the edge).
+  auto at = [&](double s) {
+    Positions x = a.folded;
+    x.col(3) = Vec3(s, s, h);
+    return x;
+  };
+  EXPECT_NEAR(energyAt(term, at(0.45)), full, 1e-12);                      // inside
+  EXPECT_NEAR(energyAt(term, at(0.5)), full, 1e-9);                        // on the edge
+  EXPECT_LT(energyAt(term, at(0.5 + 0.5 * tol - 1e-6)), 1e-6 * full);      // end of the ramp
+  double previous = energyAt(term, at(0.5));
+  for (int q = 1; q <= 50; ++q) {  // monotone, no step
+    const double e = energyAt(term, at(0.5 + 0.5 * tol * q / 50.0));
+    EXPECT_LE(e, previous + 1e-12);
+    EXPECT_LT(previous - e, 0.1 * full);
+    previous = e;
+  }
+  for (double s : {0.51, 0.525, 0.54}) {
+    const Positions x = at(s);
+    Forces f = Forces::Zero(3, x.cols());
+    ContactDiagnostics d;
+    term.evaluate(x, f, d);
+    ASSERT_EQ(d.active_contacts, 1) << s;
+    const double delta = 1e-7;
+    for (int c = 0; c < 3; ++c) {
+      Positions xp = x, xm = x;
+      xp(c, 3) += delta;
+      xm(c, 3) -= delta;
+      const double gradient = (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta);
+      EXPECT_NEAR(f(c, 3), -gradient, 1e-5 * f.col(3).norm() + 1e-9) << "s " << s << " axis " << c;
+    }
+    // Momentum: the reaction on the triangle balances the node's force.
+    EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * f.col(3).norm());
+  }
+}
