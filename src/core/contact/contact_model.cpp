@@ -174,9 +174,7 @@ std::string ContactModel::describe() const {
   out << "contact: " << (enabled ? "on" : "off") << ", h* = " << thickness_m << " m ("
       << (thickness_derived ? "derived" : "given") << "; folded layer spacing " << folded_layer_spacing_m
       << " m, smallest edge " << smallest_edge_m << " m), k = " << stiffness_n_m << " N/m ("
-      << (stiffness_derived ? "derived, E t" : "given") << (stiffness_max_n_m > stiffness_n_m ? "; pressure-scaled up to " : "");
-  if (stiffness_max_n_m > stiffness_n_m) out << stiffness_max_n_m << " N/m";
-  out << "), damping ratio " << damping_ratio << ", edge-edge "
+      << (stiffness_derived ? "derived, E t; raised per node to hold the valves' pressure, see contact_model.hpp" : "given") << "), damping ratio " << damping_ratio << ", edge-edge "
       << (edge_edge ? "on" : "off") << ", cell " << cell_size_m << " m";
   return out.str();
 }

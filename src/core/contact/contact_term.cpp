@@ -9,7 +9,6 @@
 #include <limits>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
-#include "inflatable_deployment/core/integrator.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -76,32 +75,18 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
 
   node_mass_ = model.node_mass.size() == num_nodes_ ? model.node_mass : Eigen::VectorXd::Zero(num_nodes_);
   node_stiffness_ = Eigen::VectorXd::Constant(num_nodes_, parameters_.stiffness_n_m);
-  if (parameters_.stiffness_derived && parameters_.enabled && num_nodes_ > 0 && model.node_mass.size() == num_nodes_) {
-    // Pressure-scaled penalty (see contact_model.hpp): hold the reference gauge pressure on the
-    // node's tributary area at h*/2, within kStableStiffnessFraction m / dt^2, never below E t.
-    const double p_ref = referenceGaugePressure(model.scenario);
-    double dt = 0.0;
-    try {
-      dt = chooseTimeStep(model.scenario.integrator, estimateStableTimeStep(model)).substep_s;
-    } catch (const Error&) {
-      dt = 0.0;  // the Simulator reports a bad step; keep E t here
-    }
-    if (p_ref > 0.0 && dt > 0.0) {
-      Eigen::VectorXd area = Eigen::VectorXd::Zero(num_nodes_);
-      const Positions& x0 = model.assembly.unstressed;
-      for (int t = 0; t < triangles_.cols(); ++t) {
-        const double third = (x0.col(triangles_(1, t)) - x0.col(triangles_(0, t))).cross(x0.col(triangles_(2, t)) - x0.col(triangles_(0, t))).norm() / 6.0;
-        for (int v = 0; v < 3; ++v) area[triangles_(v, t)] += third;
-      }
-      for (int n = 0; n < num_nodes_; ++n) {
-        const double by_pressure = 2.0 * p_ref * area[n] / parameters_.thickness_m;
-        const double stable = ContactModel::kStableStiffnessFraction * node_mass_[n] / (dt * dt);
-        node_stiffness_[n] = std::max(parameters_.stiffness_n_m, std::min(by_pressure, stable));
-      }
-      parameters_.stiffness_max_n_m = node_stiffness_.maxCoeff();
+  const double p_ref = referenceGaugePressure(model.scenario);
+  if (parameters_.stiffness_derived && parameters_.enabled && p_ref > 0.0 && model.node_mass.size() == num_nodes_) {
+    // Pressure-scaled penalty (see contact_model.hpp), the part without dt: 2 p_ref A / h*, A
+    // the node's tributary area (a third of each unstressed triangle); the m / dt^2 cap is applied
+    // with the step in use at the first compute() (applyTimeStep()).
+    node_pressure_stiffness_ = Eigen::VectorXd::Zero(num_nodes_);
+    const Positions& x0 = model.assembly.unstressed;
+    for (int t = 0; t < triangles_.cols(); ++t) {
+      const double third = (x0.col(triangles_(1, t)) - x0.col(triangles_(0, t))).cross(x0.col(triangles_(2, t)) - x0.col(triangles_(0, t))).norm() / 6.0;
+      for (int v = 0; v < 3; ++v) node_pressure_stiffness_[triangles_(v, t)] += third * 2.0 * p_ref / parameters_.thickness_m;
     }
   }
-  parameters_.stiffness_max_n_m = std::max(parameters_.stiffness_max_n_m, parameters_.stiffness_n_m);
   const int num_triangles = static_cast<int>(triangles_.cols());
   box_lower_.resize(3, num_triangles);
   box_upper_.resize(3, num_triangles);
@@ -126,8 +111,19 @@ long long ContactTerm::bufferGrowths() const {
   return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths();
 }
 
+void ContactTerm::applyTimeStep(double dt) {
+  if (node_pressure_stiffness_.size() != num_nodes_ || !(dt > 0.0)) return;
+  for (int n = 0; n < num_nodes_; ++n) {
+    const double stable = ContactModel::kStableStiffnessFraction * node_mass_[n] / (dt * dt);
+    node_stiffness_[n] = std::max(parameters_.stiffness_n_m, std::min(node_pressure_stiffness_[n], stable));
+  }
+}
+
 double ContactTerm::compute(StepContext& ctx, Forces& force) {
-  if (ctx.state.steps == 0) forget();  // a new run (or a reset): no memory of the last one
+  if (ctx.state.steps == 0) {  // a new run (or a reset): no memory of the last one
+    forget();
+    applyTimeStep(ctx.dt_s);
+  }
   return evaluate(ctx.state.node_position, force, ctx.state.contact);
 }
 

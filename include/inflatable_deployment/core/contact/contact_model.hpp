@@ -97,7 +97,6 @@ struct ContactModel {
   bool enabled = true;
   double thickness_m = 0.0;          ///< h* [m]
   double stiffness_n_m = 0.0;        ///< k_contact [N/m] (E t, the floor of the pressure-scaled rule)
-  double stiffness_max_n_m = 0.0;    ///< largest per-node stiffness in use [N/m] (set by ContactTerm)
   double damping_ratio = 0.0;        ///< fraction of critical [-]
   bool edge_edge = false;            ///< edge-edge proximity on
   double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]

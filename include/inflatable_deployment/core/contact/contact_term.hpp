@@ -102,8 +102,13 @@ class ContactTerm : public ForceTerm {
   double evaluate(const Positions& positions, Forces& force, ContactDiagnostics& diagnostics);
 
   const ContactModel& parameters() const { return parameters_; }
-  /// Penalty stiffness of node n's contacts [N/m] (E t, or the pressure-scaled rule).
+  /// Penalty stiffness of node n's contacts [N/m] (E t, or the pressure-scaled rule once a
+  /// time step is known).
   double nodeStiffness(int n) const { return node_stiffness_[n]; }
+  /// Caps the pressure-scaled stiffness at kStableStiffnessFraction m / dt^2 for step dt [s]
+  /// (compute() does this at step 0 with the step in use; no-op unless k is derived and a valve
+  /// gives a reference pressure).
+  void applyTimeStep(double dt);
   /// Active contacts of the last evaluation, node-triangle ones in node order, then edge-edge.
   const std::vector<ContactRecord>& activeContacts() const { return active_; }
   /// The remembered node-triangle pairs of the last evaluation, as (node, triangle), ordered by
@@ -143,6 +148,7 @@ class ContactTerm : public ForceTerm {
   Triangles triangles_;            ///< 3 x num_triangles (copied from the assembly)
   Eigen::VectorXd node_mass_;      ///< [kg] (num_nodes)
   Eigen::VectorXd node_stiffness_; ///< penalty stiffness of each node's contacts [N/m] (num_nodes)
+  Eigen::VectorXd node_pressure_stiffness_;  ///< 2 p_ref A / h* per node [N/m] (empty if not scaled)
   int num_nodes_ = 0;
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
