@@ -65,6 +65,14 @@ double energyAt(ContactTerm& term, const Positions& x) {
   return term.evaluate(x, f, d);
 }
 
+/// Central finite difference of the contact energy in coordinate `axis` of `node` [N].
+double energyGradient(ContactTerm& term, const Positions& x, int node, int axis, double delta) {
+  Positions xp = x, xm = x;
+  xp(axis, node) += delta;
+  xm(axis, node) -= delta;
+  return (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta);
+}
+
 }  // namespace
 
 TEST(ContactProximity, SignedDistanceAndBarycentricWeights) {
@@ -130,16 +138,9 @@ TEST(ContactForce, ForcesAreMinusTheFiniteDifferenceGradientOfTheEnergy) {
   ContactDiagnostics d;
   term.evaluate(x, f, d);
   ASSERT_EQ(d.active_contacts, 1);
-  const double delta = 1e-6;
   double worst = 0.0;
   for (int n = 0; n < x.cols(); ++n)
-    for (int c = 0; c < 3; ++c) {
-      Positions xp = x, xm = x;
-      xp(c, n) += delta;
-      xm(c, n) -= delta;
-      const double gradient = (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta);
-      worst = std::max(worst, std::abs(f(c, n) + gradient));
-    }
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f(c, n) + energyGradient(term, x, n, c, 1e-6)));
   EXPECT_LT(worst, 1e-6 * f.col(3).norm());
 }
 
@@ -166,12 +167,7 @@ TEST(ContactForce, EdgeEdgeForcesMatchGradientAndConserveMomentum) {
   const double delta = 1e-6;
   double worst = 0.0;
   for (int n = 0; n < x.cols(); ++n)
-    for (int c = 0; c < 3; ++c) {
-      Positions xp = x, xm = x;
-      xp(c, n) += delta;
-      xm(c, n) -= delta;
-      worst = std::max(worst, std::abs(f(c, n) + (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta)));
-    }
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f(c, n) + energyGradient(term, x, n, c, delta)));
   EXPECT_LT(worst, 1e-6 * f.norm());
 }
 
@@ -549,13 +545,8 @@ TEST(ContactForce, FootprintRampIsContinuousAndItsNodeForceIsTheGradient) {
     ContactDiagnostics d;
     term.evaluate(x, f, d);
     ASSERT_EQ(d.active_contacts, 1) << s;
-    const double delta = 1e-7;
     for (int c = 0; c < 3; ++c) {
-      Positions xp = x, xm = x;
-      xp(c, 3) += delta;
-      xm(c, 3) -= delta;
-      const double gradient = (energyAt(term, xp) - energyAt(term, xm)) / (2.0 * delta);
-      EXPECT_NEAR(f(c, 3), -gradient, 1e-5 * f.col(3).norm() + 1e-9) << "s " << s << " axis " << c;
+      EXPECT_NEAR(f(c, 3), -energyGradient(term, x, 3, c, 1e-7), 1e-5 * f.col(3).norm() + 1e-9) << "s " << s << " axis " << c;
     }
     // Momentum: the reaction on the triangle balances the node's force.
     EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * f.col(3).norm());
