@@ -19,16 +19,18 @@
 ///   Folded (stowed) configuration:
 ///   * torus: Eqs 2-6 zigzag at folded_axis_radius_m (1.8 m), lowest node at z = 0, low
 ///     vertices at the tube azimuths (sides must be a multiple of 6).
-///   * tubes: Z-folded in `segments` (4) in their radial plane, fold axis tangential; segment
-///     ends alternate between z = 0 and z = h = sqrt(L_s^2 - d^2) drifting outwards by d per
-///     segment; the last segment ends inside the V of the torus low vertex, at the folded axis
-///     radius and FoldOptions::tube_tip_above_vertex_m (0.2 m) above the vertex (d from a fixed
-///     point so every segment keeps L_s). Base rings keep their unstressed (fixed) positions.
+///   * tubes: Z-folded in 4 segments in their radial plane, fold axis tangential. Band 0
+///     continues the fixed round base along the design axis (so it is not twisted); the third
+///     crease is level with the first, 2 x FoldOptions::tube_fold_drift_m (0.1 m) further out;
+///     the bottom crease between them keeps both segments' length; the last segment comes down
+///     to the tip, FoldOptions::tube_tip_inside_torus_m (0.3 m) inside the folded torus axis
+///     radius, below the torus. Crease gap FoldOptions::antenna_tube_crease_gap_ratio x R1.
+///     Base rings keep their unstressed (fixed) positions.
 ///   * lens: folded (fold_models.hpp) above the tubes' top creases, stowage_clearance_m higher.
-///   Stowage at paper resolution: radius 1.982 m (torus creases), height 2.373 m.
-///   Known limitation: the stowed joints are longer than their rest lengths (ties up to ~3.6 x,
-///   cables 2.5-4.4 x: the lens sits above the tubes while the torus is at the bottom), so
-///   tension-only cables and ties pull at t = 0; see the report of issue 3.
+///   Stowage at paper resolution: radius 1.973 m (torus creases), height 2.355 m.
+///   Known limitation: the stowed joints are longer than their rest lengths (the lens sits above
+///   the tubes while the torus is at the bottom, the tube tips 0.3 m inside the torus), so the
+///   ties and cables are drawn in over joints.closing_time_s (see cable.hpp).
 
 #include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/geometry/fold_models.hpp"
