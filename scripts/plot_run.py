@@ -37,7 +37,14 @@ def read_csv(path, key):
     return series
 
 
-def save(fig, path):
+def finish(fig, ax, ylabel, title, path, legend=True):
+    """Time axis, labels, legend (if asked), grid; writes the figure to path."""
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -69,27 +76,15 @@ def main():
         fig, ax = plt.subplots(figsize=(7, 4))
         for name, s in sorted(comp.items())[:30]:
             ax.plot(s["time_s"], [(p - ambient) / 1e3 for p in s["pressure_pa"]], label=name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("gauge pressure [kPa]")
-        ax.set_title(f"{title}: compartment pressures")
-        if len(comp) <= 12:
-            ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "compartment_pressures.png"))
+        finish(fig, ax, "gauge pressure [kPa]", f"{title}: compartment pressures", os.path.join(out, "compartment_pressures.png"), legend=len(comp) <= 12)
 
     hinges = read_csv(os.path.join(run, "hinges.csv"), "hinge")
     if hinges:
         fig, ax = plt.subplots(figsize=(7, 4))
         for name, s in sorted(hinges.items())[:30]:
             ax.plot(s["time_s"], s["included_angle_deg"], label=name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("included angle [deg]")
         ax.set_ylim(0, 185)
-        ax.set_title(f"{title}: fold angles")
-        if len(hinges) <= 12:
-            ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "fold_angles.png"))
+        finish(fig, ax, "included angle [deg]", f"{title}: fold angles", os.path.join(out, "fold_angles.png"), legend=len(hinges) <= 12)
 
     tips = read_csv(os.path.join(run, "tips.csv"), "member")
     if tips:
@@ -98,36 +93,21 @@ def main():
             ax.plot(s["time_s"], [1e3 * v for v in s["x_m"]], label=f"{name} x")
             ax.plot(s["time_s"], [1e3 * v for v in s["y_m"]], ":", label=f"{name} y")
             ax.plot(s["time_s"], [1e3 * v for v in s["z_m"]], "--", label=f"{name} z")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("tip coordinate [mm]")
-        ax.set_title(f"{title}: tip-ring centroid")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "tip_coordinates.png"))
+        finish(fig, ax, "tip coordinate [mm]", f"{title}: tip-ring centroid", os.path.join(out, "tip_coordinates.png"))
 
     energy = read_csv(os.path.join(run, "energy.csv"), None).get("all")
     if energy:
         fig, ax = plt.subplots(figsize=(7, 4))
         for k in ("kinetic_j", "strain_j", "contact_j", "external_work_j", "dissipated_j"):
             ax.plot(energy["time_s"], energy[k], label=k[:-2])
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("energy [J]")
-        ax.set_title(f"{title}: energy balance")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "energy.png"))
+        finish(fig, ax, "energy [J]", f"{title}: energy balance", os.path.join(out, "energy.png"))
 
     members = read_csv(os.path.join(run, "members.csv"), "member")
     if members:
         fig, ax = plt.subplots(figsize=(7, 4))
         for name, s in sorted(members.items()):
             ax.plot(s["time_s"], s["measure"], label=name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("measure [m]")
-        ax.set_title(f"{title}: tube length / torus diameter / lens focal length")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "member_measures.png"))
+        finish(fig, ax, "measure [m]", f"{title}: tube length / torus diameter / lens focal length", os.path.join(out, "member_measures.png"))
 
     nodes_path = os.path.join(run, "nodes.txt")
     speeds = defaultdict(lambda: ([], []))
@@ -147,13 +127,7 @@ def main():
         fig, ax = plt.subplots(figsize=(7, 4))
         for node, (t, v) in sorted(speeds.items(), key=lambda kv: int(kv[0]))[:24]:
             ax.plot(t, v, label=f"node {node}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("speed [m/s]")
-        ax.set_title(f"{title}: tracked node (joint) velocities")
-        if len(speeds) <= 12:
-            ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        save(fig, os.path.join(out, "joint_velocities.png"))
+        finish(fig, ax, "speed [m/s]", f"{title}: tracked node (joint) velocities", os.path.join(out, "joint_velocities.png"), legend=len(speeds) <= 12)
     return 0
 
 
