@@ -51,6 +51,17 @@ double sum(const std::vector<double>& values) {
   return total;
 }
 
+/// A passage from compartment 0 to 1 of area [m^2], open from the start or not.
+GasPassage link(double area_m2, bool initially_open) {
+  GasPassage passage;
+  passage.name = "link";
+  passage.from = 0;
+  passage.to = 1;
+  passage.area_m2 = area_m2;
+  passage.initially_open = initially_open;
+  return passage;
+}
+
 }  // namespace
 
 TEST(GasNetwork, RigidTankDischargesChokedIntoVacuumLikeTheClosedForm) {
@@ -105,13 +116,7 @@ TEST(GasNetwork, AdiabaticCompressionKeepsTVtoKMinusOneConstant) {
 
 TEST(GasNetwork, TwoRigidCompartmentsEqualiseConservingMassAndEnergy) {
   GasModel model = rigidNetwork(2);
-  GasPassage passage;
-  passage.name = "link";
-  passage.from = 0;
-  passage.to = 1;
-  passage.area_m2 = 1e-5;
-  passage.initially_open = true;
-  model.passages.push_back(passage);
+  model.passages.push_back(link(1e-5, true));
   State state = initialState(model);
   const double v1 = 1e-3, v2 = 2e-3;
   fill(model, state, 0, v1, 2e5, 300.0);
@@ -143,13 +148,7 @@ TEST(GasNetwork, StiffSmallTanksNeedFewSubStepsAndStayConservative) {
   // sub-step rule (h <= 1 / lambda) keeps RK4 (stable to h lambda = 2.78) within a few sub-steps
   // per step, and the answer matches the closed-form equilibrium with conservation to round-off.
   GasModel model = rigidNetwork(2);
-  GasPassage passage;
-  passage.name = "link";
-  passage.from = 0;
-  passage.to = 1;
-  passage.area_m2 = 5e-4;
-  passage.initially_open = true;
-  model.passages.push_back(passage);
+  model.passages.push_back(link(5e-4, true));
   State state = initialState(model);
   const double v = 5e-5;
   fill(model, state, 0, v, 2e4, 300.0);
@@ -179,12 +178,7 @@ TEST(GasNetwork, StiffSmallTanksNeedFewSubStepsAndStayConservative) {
 
 TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
   GasModel model = rigidNetwork(2);
-  GasPassage passage;
-  passage.from = 0;
-  passage.to = 1;
-  passage.area_m2 = 1e-5;
-  passage.initially_open = true;
-  model.passages.push_back(passage);
+  model.passages.push_back(link(1e-5, true));
   State state = initialState(model);
   fill(model, state, 0, 1e-3, 3e5, 300.0);
   fill(model, state, 1, 1e-3, 1e5, 300.0);
@@ -198,10 +192,7 @@ TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
 
 TEST(GasNetwork, PassageLatchesOnPressureDifferenceAndStaysOpen) {
   GasModel model = rigidNetwork(2);
-  GasPassage passage;
-  passage.from = 0;
-  passage.to = 1;
-  passage.area_m2 = 1e-6;
+  GasPassage passage = link(1e-6, false);
   passage.open_pressure_difference_pa = 5e4;
   model.passages.push_back(passage);
   State state = initialState(model);
@@ -223,10 +214,7 @@ TEST(GasNetwork, PassageLatchesOnPressureDifferenceAndStaysOpen) {
 
 TEST(GasNetwork, PassageAreaFollowsTheFoldAngle) {
   GasModel model = rigidNetwork(2);
-  GasPassage passage;
-  passage.from = 0;
-  passage.to = 1;
-  passage.area_m2 = 1e-6;
+  GasPassage passage = link(1e-6, false);
   passage.hinge = 0;
   passage.hinge_ring_a = {0};
   passage.hinge_ring = {1};
