@@ -11,6 +11,7 @@
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/output/dxf.hpp"
 #include "inflatable_deployment/core/output/vtk.hpp"
+#include "member_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 namespace fs = std::filesystem;
@@ -55,23 +56,7 @@ void expectVtpCounts(const std::string& text, int points, int polys) {
   EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
 }
 
-Scenario tubeScenario() {
-  Scenario s;
-  s.name = "export";
-  s.materials["film"] = MembraneMaterial{};
-  MemberParams t;
-  t.name = "tube";
-  t.type = MemberType::Tube;
-  t.material = "film";
-  t.length_m = 0.2;
-  t.section_radius_m = 0.012;
-  t.rings = 21;
-  t.nodes_per_ring = 12;
-  t.fold.pattern = FoldPattern::FoldInHalf;
-  t.fold.included_angle_deg = 40.0;
-  s.members.push_back(t);
-  return s;
-}
+Scenario tubeScenario() { return member_fixtures::singleMemberScenario(member_fixtures::validationTube(), "export"); }
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include "inflatable_deployment/core/contact/contact_model.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "member_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 
@@ -18,49 +19,9 @@ Scenario antenna(int refinement = 1) {
   s.name = "iae_antenna";
   s.assembly = AssemblyLayout::IaeAntenna;
   s.materials["kapton"] = MembraneMaterial{};
-  for (int i = 1; i <= 3; ++i) {
-    MemberParams t;
-    t.name = "tube_" + std::to_string(i);
-    t.type = MemberType::Tube;
-    t.material = "kapton";
-    t.length_m = 8.0498;
-    t.section_radius_m = 0.06;
-    t.rings = 5;
-    t.nodes_per_ring = 6;
-    t.refinement = refinement;
-    t.fold.pattern = FoldPattern::ZFold;
-    t.fold.segments = 4;
-    t.fold.flattened_arc_radius_m = 0.24;
-    s.members.push_back(t);
-  }
-  MemberParams torus;
-  torus.name = "torus";
-  torus.type = MemberType::Torus;
-  torus.material = "kapton";
-  torus.axis_radius_m = 3.625;
-  torus.section_radius_m = 0.125;
-  torus.rings = 24;
-  torus.nodes_per_ring = 6;
-  torus.refinement = refinement;
-  torus.fold.pattern = FoldPattern::Zigzag;
-  torus.fold.sides = 24;
-  torus.fold.folded_axis_radius_m = 1.8;
-  torus.fold.flattened_arc_radius_m = 0.5;
-  s.members.push_back(torus);
-  MemberParams lens;
-  lens.name = "lens";
-  lens.type = MemberType::Lens;
-  lens.material = "kapton";
-  lens.aperture_m = 6.0;
-  lens.focal_length_m = 7.5;
-  lens.rings = 8;
-  lens.nodes_per_ring = 24;
-  lens.refinement = refinement;
-  lens.fold.pattern = FoldPattern::LensFold;
-  lens.fold.fold_ratio = 0.5;
-  lens.fold.sides = 24;
-  lens.fold.canopy_offset_m = 1e-3;
-  s.members.push_back(lens);
+  for (int i = 1; i <= 3; ++i) s.members.push_back(member_fixtures::antennaTube(i, refinement, "kapton"));
+  s.members.push_back(member_fixtures::antennaTorus(refinement, "kapton"));
+  s.members.push_back(member_fixtures::antennaLens(refinement, "kapton"));
   return s;
 }
 

@@ -9,64 +9,16 @@
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "member_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 
 namespace {
 
-Scenario single(const MemberParams& m) {
-  Scenario s;
-  s.name = "test";
-  s.materials["film"] = MembraneMaterial{};
-  s.members.push_back(m);
-  return s;
-}
-
-MemberParams validationTube(double arc_radius = 0.0) {
-  MemberParams t;
-  t.name = "tube";
-  t.type = MemberType::Tube;
-  t.material = "film";
-  t.length_m = 0.2;
-  t.section_radius_m = 0.012;
-  t.rings = 21;
-  t.nodes_per_ring = 12;
-  t.fold.pattern = FoldPattern::FoldInHalf;
-  t.fold.segments = 2;
-  t.fold.included_angle_deg = 40.0;
-  t.fold.flattened_arc_radius_m = arc_radius;
-  return t;
-}
-
-MemberParams torusParams(int refinement) {
-  MemberParams m;
-  m.name = "torus";
-  m.type = MemberType::Torus;
-  m.material = "film";
-  m.axis_radius_m = 3.625;
-  m.section_radius_m = 0.125;
-  m.rings = 24;
-  m.nodes_per_ring = 6;
-  m.refinement = refinement;
-  m.fold.pattern = FoldPattern::Zigzag;
-  m.fold.sides = 24;
-  m.fold.folded_axis_radius_m = 1.8;
-  return m;
-}
-
-MemberParams lensParams(int refinement) {
-  MemberParams m;
-  m.name = "lens";
-  m.type = MemberType::Lens;
-  m.material = "film";
-  m.aperture_m = 6.0;
-  m.focal_length_m = 7.5;
-  m.rings = 8;
-  m.nodes_per_ring = 24;
-  m.refinement = refinement;
-  m.fold.pattern = FoldPattern::LensFold;
-  return m;
-}
+using member_fixtures::antennaLens;
+using member_fixtures::antennaTorus;
+using member_fixtures::singleMemberScenario;
+using member_fixtures::validationTube;
 
 /// Every compartment closed (volume invariant under translation) and equal to `exact` (the
 /// closed-form volume of the polyhedral mesh) to round-off.
@@ -90,7 +42,7 @@ void expectClosedVolumes(const Assembly& a, const std::vector<double>& exact) {
 
 TEST(GeometryTube, ValidationTubeFoldInHalf) {
   for (double arc : {0.0, 0.1}) {
-    Scenario s = single(validationTube(arc));
+    Scenario s = singleMemberScenario(validationTube(arc));
     s.rigid_bodies.push_back(RigidBodyParams{"tip_column", "tube", "tip_ring", 0.0757, 0.005, 0.03});
     const Assembly a = buildAssembly(s);
     ASSERT_EQ(a.numNodes(), 21 * 12);
@@ -150,7 +102,7 @@ TEST(GeometryTube, ZFoldAndRingConstraint) {
   t.fold.pattern = FoldPattern::ZFold;
   t.fold.segments = 4;
   t.rings = 21;
-  const Assembly a = buildAssembly(single(t));
+  const Assembly a = buildAssembly(singleMemberScenario(t));
   EXPECT_EQ(a.compartments.size(), 4u);
   EXPECT_EQ(a.hinges.size(), 3u);
   EXPECT_EQ(a.caps.size(), 5u);
@@ -163,18 +115,18 @@ TEST(GeometryTube, ZFoldAndRingConstraint) {
   EXPECT_GT(r[0].min_distance_m, 0.1e-3);
   // Fold lines must lie on rings.
   t.fold.segments = 3;
-  EXPECT_THROW(buildAssembly(single(t)), ConfigError);
+  EXPECT_THROW(buildAssembly(singleMemberScenario(t)), ConfigError);
   // Refinement multiplies rings-1 and nodes per ring.
   t.fold.segments = 4;
   t.refinement = 2;
-  const Assembly b = buildAssembly(single(t));
+  const Assembly b = buildAssembly(singleMemberScenario(t));
   EXPECT_EQ(b.numNodes(), 41 * 24);
   EXPECT_EQ(b.numTriangles(), 2 * 24 * 40);
 }
 
 TEST(GeometryTorus, VolumesStrainContact) {
   for (int refinement : {1, 2}) {
-    const Assembly a = buildAssembly(single(torusParams(refinement)));
+    const Assembly a = buildAssembly(singleMemberScenario(antennaTorus(refinement, "film")));
     const int n = 24 * refinement, ns = 6 * refinement;
     ASSERT_EQ(a.compartments.size(), 24u);
     EXPECT_EQ(a.compartments[23].name, "torus_23");
@@ -204,7 +156,7 @@ TEST(GeometryTorus, VolumesStrainContact) {
 
 TEST(GeometryLens, CountsVolumeStrainContact) {
   for (int refinement : {1, 2}) {
-    const Assembly a = buildAssembly(single(lensParams(refinement)));
+    const Assembly a = buildAssembly(singleMemberScenario(antennaLens(refinement, "film")));
     const int nr = 8 * refinement, n = 24 * refinement;
     EXPECT_EQ(a.numNodes(), 2 + (2 * nr - 1) * n);
     EXPECT_EQ(a.numTriangles(), 2 * n * (2 * nr - 1));
