@@ -48,5 +48,28 @@ Eigen::Matrix2Xi uniqueEdges(const Triangles& triangles) {
   return out;
 }
 
+NodeNeighbours::NodeNeighbours(const Triangles& triangles, int num_nodes) {
+  const Eigen::Matrix2Xi edges = uniqueEdges(triangles);
+  begin.assign(static_cast<size_t>(num_nodes) + 1, 0);
+  for (int e = 0; e < edges.cols(); ++e) {
+    ++begin[static_cast<size_t>(edges(0, e)) + 1];
+    ++begin[static_cast<size_t>(edges(1, e)) + 1];
+  }
+  for (size_t n = 0; n < static_cast<size_t>(num_nodes); ++n) begin[n + 1] += begin[n];
+  nodes.assign(static_cast<size_t>(begin.back()), 0);
+  std::vector<int> fill(begin.begin(), begin.end() - 1);
+  for (int e = 0; e < edges.cols(); ++e) {
+    nodes[static_cast<size_t>(fill[static_cast<size_t>(edges(0, e))]++)] = edges(1, e);
+    nodes[static_cast<size_t>(fill[static_cast<size_t>(edges(1, e))]++)] = edges(0, e);
+  }
+  for (size_t n = 0; n < static_cast<size_t>(num_nodes); ++n) {
+    std::sort(nodes.begin() + begin[n], nodes.begin() + begin[n + 1]);
+  }
+}
+
+bool NodeNeighbours::joined(int a, int b) const {
+  return std::binary_search(nodes.begin() + begin[static_cast<size_t>(a)], nodes.begin() + begin[static_cast<size_t>(a) + 1], b);
+}
+
 }  // namespace core
 }  // namespace inflatable_deployment

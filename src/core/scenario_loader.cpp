@@ -309,6 +309,7 @@ Scenario convert(const YAML::Node& root) {
     c.get("stiffness_n_m", s.contact.stiffness_n_m);
     c.get("damping_ratio", s.contact.damping_ratio);
     c.get("edge_edge", s.contact.edge_edge);
+    c.get("collision_filter", s.contact.collision_filter);
     c.finish();
   }
   {

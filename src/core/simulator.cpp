@@ -85,6 +85,7 @@ void Simulator::addSlot(std::unique_ptr<ForceTerm> term) {
   slot.book = isStrain(term->name()) ? 0 : (isContact(term->name()) ? 1 : 2);
   slot.profile.name = term->name();
   slot.force.setZero(3, model_->numNodes());
+  if (term->filtersUpdate()) x_unfiltered_.setZero(3, model_->numNodes());
   slot.term = std::move(term);
   // stable insertion by rank
   auto it = std::upper_bound(slots_.begin(), slots_.end(), slot.rank, [](int r, const Slot& s) { return r < s.rank; });
@@ -324,6 +325,31 @@ bool Simulator::advance(State& state, double dt) {
     return false;
   }
 
+  // Collision filter (contact): corrections dx of x(t+dt), booked as the impulse force
+  // m dx / dt^2 (Dissipative: trapezoidal work through t, as the other dissipative terms).
+  double filter_work = 0.0, filter_work_half = 0.0, filter_seconds = 0.0;
+  for (Slot& slot : slots_) {
+    if (!slot.term->filtersUpdate()) continue;
+    const auto start = Clock::now();
+    x_unfiltered_ = x_next_;
+    if (slot.term->filterUpdate(ctx, x_next_)) {
+      double* f = force_total_.data();
+      const double* raw = x_unfiltered_.data();
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          const int k = 3 * i + j;
+          if (xn[k] == raw[k]) continue;
+          const double impulse_force = mass[i] * (xn[k] - raw[k]) / dt2;
+          f[k] += impulse_force;
+          filter_work += 0.5 * impulse_force * (xn[k] - xp[k]);
+          filter_work_half += 0.5 * impulse_force * (xn[k] - x[k]);
+        }
+      }
+    }
+    filter_seconds += secondsSince(start);
+    slot.profile.seconds += secondsSince(start);
+  }
+
   // Energies at t: leapfrog kinetic energy of the free nodes, mass damping work
   const double kinetic_nodes = sum_(n, [&](int i) {
     if (fixed[i] || body_of[i] >= 0) return 0.0;
@@ -350,8 +376,8 @@ bool Simulator::advance(State& state, double dt) {
   // Books by kind
   EnergyState e = state.energy;
   double strain = 0.0, contact = 0.0, other = body_potential;
-  double external_half = 0.0, damping_half = mass_damping_half + body_damping_half;
-  e.damping_work_sum += mass_damping_work + body_damping_work;
+  double external_half = 0.0, damping_half = mass_damping_half + body_damping_half + filter_work_half;
+  e.damping_work_sum += mass_damping_work + body_damping_work + filter_work;
   for (const Slot& slot : slots_) {
     const ForceKind kind = slot.term->kind();
     if (kind == ForceKind::Conservative) {
@@ -428,7 +454,7 @@ bool Simulator::advance(State& state, double dt) {
   state.time_s = t + dt;
   state.time_step_s = dt;
   ++state.steps;
-  update_profile_.seconds += secondsSince(update_start);
+  update_profile_.seconds += secondsSince(update_start) - filter_seconds;  // the filter counts as its term's
   ++update_profile_.calls;
 
   // Finish (volumes for the next gas step)

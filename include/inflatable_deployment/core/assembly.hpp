@@ -145,5 +145,21 @@ double maxEdgeGreenStrain(const Assembly& assembly, const Positions& x, int tria
 /// Unique undirected edges of a triangle mesh, 2 x num_edges, each (min, max), sorted.
 Eigen::Matrix2Xi uniqueEdges(const Triangles& triangles);
 
+/// The mesh neighbours of every node (nodes joined to it by an edge), sorted, in CSR form.
+struct NodeNeighbours {
+  std::vector<int> begin;  ///< (num_nodes + 1) first entry of each node
+  std::vector<int> nodes;  ///< neighbours, ascending per node
+
+  NodeNeighbours() = default;
+  NodeNeighbours(const Triangles& triangles, int num_nodes);
+  bool joined(int a, int b) const;
+  /// True if node a and triangle (i, j, k), a not a vertex of it, lie across one mesh edge:
+  /// two of the triangle's vertices are neighbours of a (a's own triangle shares that edge).
+  /// Such a pair meets only if the membrane folds flat over that edge (a fold-over).
+  bool acrossOneEdge(int a, int i, int j, int k) const {
+    return (joined(a, i) ? 1 : 0) + (joined(a, j) ? 1 : 0) + (joined(a, k) ? 1 : 0) >= 2;
+  }
+};
+
 }  // namespace core
 }  // namespace inflatable_deployment

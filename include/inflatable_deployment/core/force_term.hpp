@@ -39,6 +39,13 @@ class ForceTerm {
   virtual double compute(StepContext& ctx, Forces& force) = 0;
   /// After positions were updated to x(t+dt) (e.g. volumes for the next gas step). Default: nothing.
   virtual void finish(StepContext& /*ctx*/) {}
+  /// True if filterUpdate() may change the update (the Simulator then keeps a copy to book it).
+  virtual bool filtersUpdate() const { return false; }
+  /// After the central-difference update and the rigid bodies, before the energy books: may
+  /// correct x(t+dt) in `next` (the contact's collision filter; ctx.state.node_position is x(t)).
+  /// The Simulator books the change dx as the impulse force m dx / dt^2 of kind Dissipative.
+  /// Throws NumericalError to pause the run. Returns true if it changed `next`. Default: nothing.
+  virtual bool filterUpdate(StepContext& /*ctx*/, Positions& /*next*/) { return false; }
 };
 
 }  // namespace core

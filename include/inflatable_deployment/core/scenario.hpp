@@ -197,6 +197,7 @@ struct ContactParams {
   double stiffness_n_m = 0.0;                ///< k_contact [N/m]; 0 = derived: E t, raised per node to hold the valves' pressure at h*/2 within 0.15 m/dt^2 (contact_model.hpp); a given value is used for every node
   double damping_ratio = 0.0;                ///< contact damping as a fraction of critical [-]
   bool edge_edge = false;                    ///< edge-edge proximity (not in the published method)
+  bool collision_filter = true;              ///< continuous collision filter of the update: no node passes through a triangle (collision_filter.hpp; not in the published method)
   void validate(const std::string& key) const;
 };
 

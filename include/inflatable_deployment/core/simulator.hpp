@@ -106,6 +106,7 @@ class Simulator {
   std::vector<Slot> slots_;
   Forces force_total_;                  ///< [N] 3 x num_nodes
   Positions x_next_;                    ///< x(t+dt) [m] 3 x num_nodes
+  Positions x_unfiltered_;              ///< x(t+dt) before the collision filter [m] (sized if a term filters)
   Eigen::Matrix3Xd body_com_next_;      ///< [m] 3 x num_bodies
   Eigen::Matrix4Xd body_orientation_next_;
   Eigen::Matrix3Xd body_momentum_next_; ///< [N m s]

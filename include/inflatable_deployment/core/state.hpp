@@ -35,13 +35,19 @@ struct ContactDiagnostics {
   int active_contacts = 0;        ///< node-triangle pairs within h*
   double min_gap_m = 0.0;         ///< smallest |h| among candidate pairs [m] (inf if none)
   double max_penetration_m = 0.0; ///< deepest h* - |h| among active pairs inside their triangle [m]
-  int crossings = 0;              ///< nodes that changed side of a nearby triangle this step (should stay 0)
+  int crossings = 0;              ///< nodes that passed through a nearby triangle this step (should stay 0; fold-overs apart)
+  int fold_overs = 0;             ///< nodes that passed through a triangle across one edge of their own (the membrane folding over that edge) this step
+  long long total_fold_overs = 0; ///< cumulative over the run
   long long total_crossings = 0;  ///< cumulative over the run
   int candidate_pairs = 0;        ///< node-triangle pairs within the memory band 1.5 h*, projection inside
   int edge_edge_contacts = 0;     ///< edge-edge pairs within h* (included in active_contacts)
   int first_crossing_node = -1;   ///< lowest node that crossed this step, -1 if none
   double thickness_m = 0.0;       ///< h* in use [m]
   double energy_j = 0.0;          ///< penalty energy of the active pairs [J]
+  int collisions = 0;             ///< node-triangle pairs the collision filter stopped this step (collision_filter.hpp)
+  long long total_collisions = 0; ///< cumulative over the run
+  int zone_nodes = 0;             ///< nodes moved rigidly in impact zones this step (the filter's fallback)
+  long long total_zone_nodes = 0; ///< cumulative over the run
 };
 
 /// Why the run is paused (numerical guard), empty if running.

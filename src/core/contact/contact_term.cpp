@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/errors.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -68,6 +69,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
     : parameters_(parameters),
       triangles_(model.assembly.triangles),
       num_nodes_(model.numNodes()),
+      neighbours_(model.assembly.triangles, model.numNodes()),
       triangle_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, model.assembly.numTriangles()),
       edge_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, 0) {
   // Start-up check: the folded configuration must be free of contact within h*.
@@ -100,6 +102,33 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   edge_scratch_.resize(scratch_.size());
   memory_begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
+  if (parameters_.enabled && parameters_.collision_filter && num_triangles > 0) {
+    // Fixed nodes and rigid-body nodes are immovable for the filter (infinite mass).
+    Eigen::VectorXd inverse_mass = Eigen::VectorXd::Zero(num_nodes_);
+    for (int n = 0; n < num_nodes_; ++n) {
+      const bool fixed = model.node_fixed.size() == static_cast<std::size_t>(num_nodes_) && model.node_fixed[static_cast<std::size_t>(n)];
+      const bool body = model.node_rigid_body.size() == static_cast<std::size_t>(num_nodes_) && model.node_rigid_body[static_cast<std::size_t>(n)] >= 0;
+      if (!fixed && !body && node_mass_[n] > 0.0) inverse_mass[n] = 1.0 / node_mass_[n];
+    }
+    filter_ = std::make_unique<CollisionFilter>(triangles_, inverse_mass, parameters_.thickness_m,
+                                                parameters_.cell_size_m > 0.0 ? parameters_.cell_size_m : 1.0);
+  }
+}
+
+bool ContactTerm::filterUpdate(StepContext& ctx, Positions& next) {
+  if (!filter_) return false;
+  const CollisionFilterReport report = filter_->apply(ctx.state.node_position, next);
+  ContactDiagnostics& d = ctx.state.contact;
+  d.collisions = report.collisions;
+  d.zone_nodes = report.zone_nodes;
+  d.total_collisions += report.collisions;
+  d.total_zone_nodes += report.zone_nodes;
+  if (!report.resolved) {
+    throw NumericalError("contact: the collision filter could not keep node " + std::to_string(report.first_node) +
+                         " from passing through a triangle (impact zones did not converge after " +
+                         std::to_string(report.passes) + " passes)");
+  }
+  return report.collisions > 0 || report.zone_nodes > 0;
 }
 
 void ContactTerm::forget() {
@@ -108,7 +137,7 @@ void ContactTerm::forget() {
 }
 
 long long ContactTerm::bufferGrowths() const {
-  return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths();
+  return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths() + (filter_ ? filter_->bufferGrowths() : 0);
 }
 
 void ContactTerm::applyTimeStep(double dt) {
@@ -153,6 +182,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
     s.min_gap = kInfinity;
     s.candidates = 0;
     s.crossing_nodes = 0;
+    s.fold_over_nodes = 0;
     s.first_crossing_node = -1;
   }
   // One contiguous node range per thread (static schedule), so the thread lists concatenated
@@ -164,7 +194,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
       const double stiffness = node_stiffness_[a];
-      bool crossed = false;
+      bool crossed = false, folded_over = false;
       const std::size_t first_record = s.records.size();
       int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
       const int memory_end = memory_begin_[static_cast<std::size_t>(a) + 1];
@@ -198,7 +228,11 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
                      nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
                                          previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
             inverted = true;
-            crossed = true;
+            if (neighbours_.acrossOneEdge(a, i, j, k)) {
+              folded_over = true;
+            } else {
+              crossed = true;
+            }
           }
         }
         const int side = inverted ? remembered : geometric;
@@ -266,6 +300,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         if (!duplicateContact(s.records, first_record, kept, s.records[r])) s.records[kept++] = s.records[r];
       }
       s.records.resize(kept);
+      if (folded_over) ++s.fold_over_nodes;
       if (crossed) {
         if (s.crossing_nodes == 0) s.first_crossing_node = a;
         ++s.crossing_nodes;
@@ -356,9 +391,12 @@ void ContactTerm::rebuildMemory() {
 }
 
 double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnostics& diagnostics) {
-  const long long total_crossings = diagnostics.total_crossings;
+  const ContactDiagnostics previous = diagnostics;
   diagnostics = ContactDiagnostics();
-  diagnostics.total_crossings = total_crossings;
+  diagnostics.total_crossings = previous.total_crossings;
+  diagnostics.total_fold_overs = previous.total_fold_overs;
+  diagnostics.total_collisions = previous.total_collisions;
+  diagnostics.total_zone_nodes = previous.total_zone_nodes;
   diagnostics.thickness_m = parameters_.thickness_m;
   diagnostics.min_gap_m = kInfinity;
   active_.clear();
@@ -397,6 +435,7 @@ double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnosti
     diagnostics.candidate_pairs += s.candidates;
     diagnostics.min_gap_m = std::min(diagnostics.min_gap_m, s.min_gap);
     diagnostics.crossings += s.crossing_nodes;
+    diagnostics.fold_overs += s.fold_over_nodes;
     if (diagnostics.first_crossing_node < 0) diagnostics.first_crossing_node = s.first_crossing_node;
   }
   const std::size_t node_triangle_contacts = active_.size();
@@ -413,6 +452,7 @@ double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnosti
   diagnostics.active_contacts = static_cast<int>(active_.size());
   diagnostics.edge_edge_contacts = static_cast<int>(active_.size() - node_triangle_contacts);
   diagnostics.total_crossings += diagnostics.crossings;
+  diagnostics.total_fold_overs += diagnostics.fold_overs;
   diagnostics.energy_j = energy;
   return energy;
 }

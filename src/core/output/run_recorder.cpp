@@ -113,7 +113,7 @@ RunRecorder::RunRecorder(const Model& model, const std::string& directory) : mod
   tips_ = openCsv(directory_ + "/tips.csv", "time_s,member,x_m,y_m,z_m");
   energy_ = openCsv(directory_ + "/energy.csv",
                     "time_s,kinetic_j,strain_j,contact_j,external_work_j,dissipated_j,gas_internal_j,balance_relative_error");
-  contact_ = openCsv(directory_ + "/contact.csv", "time_s,active_contacts,min_gap_m,max_penetration_m,crossings_total");
+  contact_ = openCsv(directory_ + "/contact.csv", "time_s,active_contacts,min_gap_m,max_penetration_m,crossings_total,fold_overs_total,collisions_total,zone_nodes_total");
   members_ = openCsv(directory_ + "/members.csv", "time_s,member,measure");
   design_ = measureMembers(model_, model_.assembly.unstressed);
   deployed_at_.assign(design_.size(), -1.0);
@@ -207,7 +207,8 @@ void RunRecorder::writeHistories(const State& state) {
   writeBlock(energy_, energy);
   std::ostringstream contact = blockStream();
   contact << t << ',' << state.contact.active_contacts << ',' << state.contact.min_gap_m << ','
-          << state.contact.max_penetration_m << ',' << state.contact.total_crossings << '\n';
+          << state.contact.max_penetration_m << ',' << state.contact.total_crossings << ','
+          << state.contact.total_fold_overs << ',' << state.contact.total_collisions << ',' << state.contact.total_zone_nodes << '\n';
   writeBlock(contact_, contact);
   trackMeasures(state);
   std::ostringstream members = blockStream();
@@ -265,6 +266,9 @@ void RunRecorder::writeSummary(const State& state, const RunInfo& info) {
   j << "  \"max_penetration_m\": " << jsonNumber(state.contact.max_penetration_m) << ",\n";
   j << "  \"min_gap_m\": " << jsonNumber(state.contact.min_gap_m) << ",\n";
   j << "  \"crossings\": " << state.contact.total_crossings << ",\n";
+  j << "  \"fold_overs\": " << state.contact.total_fold_overs << ",\n";
+  j << "  \"collisions\": " << state.contact.total_collisions << ",\n";
+  j << "  \"impact_zone_nodes\": " << state.contact.total_zone_nodes << ",\n";
   j << "  \"paused\": " << (state.pause.paused ? "true" : "false") << ",\n";
   j << "  \"pause_reason\": " << jsonString(state.pause.reason) << ",\n";
   j << "  \"compartments\": {";

@@ -99,6 +99,7 @@ struct ContactModel {
   double stiffness_n_m = 0.0;        ///< k_contact [N/m] (E t, the floor of the pressure-scaled rule)
   double damping_ratio = 0.0;        ///< fraction of critical [-]
   bool edge_edge = false;            ///< edge-edge proximity on
+  bool collision_filter = true;      ///< continuous collision filter of the update (collision_filter.hpp)
   double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]
   double cell_size_m = 0.0;          ///< spatial hash cell [m]
   bool thickness_derived = false;    ///< h* came from the default rule

@@ -43,6 +43,18 @@
 /// or leaves the band. A side change without passing through the triangle (sliding round an
 /// edge or a crease of the other layer) just updates the memory: it is not a crossing.
 ///
+/// Fold-overs: a node and a triangle across one edge of the node's own triangles
+/// (NodeNeighbours::acrossOneEdge) meet only if the membrane folds flat over that edge; their
+/// crossings are counted apart (ContactDiagnostics::fold_overs), not as crossings.
+///
+/// Collision filter (contact.collision_filter, on by default; collision_filter.hpp): after the
+/// update, a continuous test of every node's path against every triangle's sweep, with inelastic
+/// impulses (and rigid impact zones as the fallback) so that no node passes through a triangle
+/// however fast it moves; the penalty alone lets a layer closing at more than about h* per step
+/// through (the antenna's crease rings at 25 m/s in its first steps, h* = 0.11 mm). With the
+/// filter on, ContactDiagnostics::crossings stays 0 by construction; `collisions` counts the
+/// pairs it stopped.
+///
 /// Determinism: each thread handles one contiguous range of nodes (static schedule) and writes
 /// its own record list; forces and energy are then accumulated serially in node order, so the
 /// result is bit-identical for any thread count. Meshes below 4096 nodes run on one thread.
@@ -56,6 +68,7 @@
 #include <memory>
 #include <vector>
 
+#include "inflatable_deployment/core/contact/collision_filter.hpp"
 #include "inflatable_deployment/core/contact/contact_model.hpp"
 #include "inflatable_deployment/core/contact/spatial_hash.hpp"
 #include "inflatable_deployment/core/force_term.hpp"
@@ -122,6 +135,12 @@ class ContactTerm : public ForceTerm {
   /// Drops the side memory and the previous positions (compute() does this at step 0).
   void forget();
 
+  /// The continuous collision filter (collision_filter.hpp), if contact.collision_filter.
+  bool filtersUpdate() const override { return filter_ != nullptr; }
+  /// Runs the filter on x(t) -> next, writes collisions / zone_nodes into ctx.state.contact;
+  /// throws NumericalError (the run pauses) if crossings remain after the impact zones.
+  bool filterUpdate(StepContext& ctx, Positions& next) override;
+
  private:
   struct Memory {
     int node = -1;
@@ -134,6 +153,7 @@ class ContactTerm : public ForceTerm {
     double min_gap = 0.0;
     int candidates = 0;
     int crossing_nodes = 0;
+    int fold_over_nodes = 0;
     int first_crossing_node = -1;
     std::size_t records_capacity = 0;
     std::size_t memory_capacity = 0;
@@ -150,6 +170,7 @@ class ContactTerm : public ForceTerm {
   Eigen::VectorXd node_stiffness_; ///< penalty stiffness of each node's contacts [N/m] (num_nodes)
   Eigen::VectorXd node_pressure_stiffness_;  ///< 2 p_ref A / h* per node [N/m] (empty if not scaled)
   int num_nodes_ = 0;
+  NodeNeighbours neighbours_;      ///< tells fold-overs (across one edge) from crossings
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
   Eigen::Matrix3Xd box_upper_;
@@ -167,6 +188,7 @@ class ContactTerm : public ForceTerm {
   Positions previous_positions_;           ///< x of the last evaluation [m] (continuous crossing test)
   bool have_previous_ = false;
   long long growths_ = 0;
+  std::unique_ptr<CollisionFilter> filter_;  ///< null if contact.collision_filter is off
 };
 
 /// Contact damping: for each active contact of `contact` (the same step; register it after the

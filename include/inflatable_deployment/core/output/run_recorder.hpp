@@ -11,7 +11,7 @@
 /// - nodes.txt         time_s node x y z vx vy vz   (the tracked nodes, "the dynamic parameters of each node")
 /// - tips.csv          time_s,member,x,y,z          (tip-ring centroid of every tube)
 /// - energy.csv        time_s,kinetic_j,strain_j,contact_j,external_work_j,dissipated_j,gas_internal_j,balance_relative_error
-/// - contact.csv       time_s,active_contacts,min_gap_m,max_penetration_m,crossings_total
+/// - contact.csv       time_s,active_contacts,min_gap_m,max_penetration_m,crossings_total,fold_overs_total,collisions_total,zone_nodes_total
 /// - members.csv       time_s,member,measure (tube length, torus outer diameter, lens best-fit focal length)
 /// - frames/frame_NNNNN.vtp + deployment.pvd (fields: pressure, strain, velocity); dxf/config_<t>.dxf
 /// - summary.json

@@ -1,0 +1,113 @@
+#pragma once
+/// @file collision_filter.hpp
+/// Continuous collision filter of the update (Bridson, Fedkiw and Anderson 2002, "Robust treatment
+/// of collisions, contact and friction for cloth animation", sections 7.1-7.4; Provot 1997 for
+/// the impact zones), for node-triangle pairs. The penalty of METHOD.md 6 acts within h*; a layer
+/// that closes faster than k h* / (m v) per step (the crease rings of a folded tube at 25 m/s in
+/// its first steps, against h* = 0.11 mm) steps through it. This filter runs after the
+/// central-difference update and makes sure that no node passes through a triangle during the
+/// step, whatever its speed.
+///
+/// apply(x, x_next), x = x(t) free of crossings, x_next = the update's x(t+dt) (changed in place):
+/// 1. Broad phase: the box of each triangle swept from x to x_next in a SpatialHash; each node's
+///    swept box queries the cells it overlaps (a per-thread stamp drops repeats).
+/// 2. Narrow phase: a pair whose signed distance changes sign between x and x_next (end normals
+///    each) is a collision if nodeCrossesTriangle() finds the node passing through the triangle
+///    (the same continuous test, same tolerance 0, that ContactTerm uses to count crossings).
+///    Pairs across one edge of the node's own triangles (NodeNeighbours::acrossOneEdge: they
+///    meet only if the membrane folds flat over that edge) are left out: stopping such a flap
+///    step after step against the pressure that folds it (the validation tube's crease as the
+///    fold snaps open) took, measured over the tube's 0.6 s, 1.95 million impulses and 236,000
+///    impact-zone nodes, 4.5 times the wall time, and an energy balance error of 88 %, against
+///    393 impulses and 3.0 % without them. They are fold-overs, counted apart by ContactTerm
+///    (ContactDiagnostics::fold_overs: 7 on that run) and pushed back by its penalty.
+/// 3. Response, in node order (deterministic): the inelastic impulse that brings the node back to
+///    its side of the triangle at distance delta = min(|h(t)|, h*) (at least h* / 100) at the end
+///    of the step (see collision_filter.cpp), by the mass-weighted projection
+///        lambda = (side delta - h(t+dt)) / (1/m_A + sum_k w_k^2 / m_k),
+///        x_A += lambda / m_A n,   x_k -= w_k lambda / m_k n   (w_k clamped to [0, 1], sum 1),
+///    so that sum m dx = 0: linear momentum is conserved exactly (except through nodes of
+///    infinite mass, fixed or rigid-body, which do not move).
+/// 4. Steps 1-3 repeat (at most kMaxImpulsePasses passes) until no pair collides.
+/// 5. Fallback, rigid impact zones: the nodes of the pairs still colliding are merged into zones
+///    (union-find, growing with each pass); a zone moves rigidly by the mass-weighted mean of its
+///    displacements (momentum conserved), or by the displacement of its infinite-mass node if it
+///    holds one. A zone translated rigidly from x(t) cannot cross itself; a pass merges zones
+///    that hit each other, so the loop ends (at worst one zone, free of crossings like x(t)).
+///
+/// The Simulator books the change of x(t+dt) as the impulse force m dx / dt^2 of kind Dissipative
+/// (simulator.cpp): an inelastic collision dissipates energy, and the balance accounts for it.
+/// Allocation: buffers grow in the first steps only.
+
+#include <vector>
+
+#include "inflatable_deployment/core/assembly.hpp"
+#include "inflatable_deployment/core/contact/spatial_hash.hpp"
+#include "inflatable_deployment/core/types.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+/// What one apply() did.
+struct CollisionFilterReport {
+  int collisions = 0;      ///< node-triangle pairs corrected by an impulse (summed over passes)
+  int passes = 0;          ///< detection passes run (1 if nothing collided)
+  int zone_nodes = 0;      ///< nodes moved rigidly in impact zones (fallback), 0 normally
+  bool resolved = true;    ///< false: pairs still cross after every fallback (the caller pauses)
+  int first_node = -1;     ///< lowest node of the first collision, -1 if none
+};
+
+class CollisionFilter {
+ public:
+  static constexpr int kMaxImpulsePasses = 32;
+
+  /// @param triangles      3 x num_triangles node indices
+  /// @param inverse_mass   1 / m per node [1/kg], 0 for nodes that must not move (fixed, rigid body)
+  /// @param thickness_m    h* [m] (sets the separation left after an impulse)
+  /// @param cell_size_m    hash cell [m] (the contact's)
+  CollisionFilter(const Triangles& triangles, const Eigen::VectorXd& inverse_mass, double thickness_m, double cell_size_m);
+
+  /// Corrects x_next (3 x num_nodes) so that no node passes through a triangle moving linearly
+  /// from x to x_next. x must itself be free of crossings.
+  CollisionFilterReport apply(const Positions& x, Positions& x_next);
+
+  /// Number of times a buffer had to grow.
+  long long bufferGrowths() const { return growths_ + hash_.numGrowths(); }
+
+ private:
+  struct Collision {
+    int node = -1;
+    int triangle = -1;
+    double start_distance = 0.0;  ///< signed h(t) [m]
+  };
+  struct ThreadScratch {
+    std::vector<Collision> collisions;
+    std::vector<int> stamp;  ///< (num_triangles) last node that visited the triangle
+  };
+
+  void detect(const Positions& x, const Positions& x_next);
+  bool impulse(const Collision& c, const Positions& x, Positions& x_next) const;
+  int zonePass(const Positions& x, Positions& x_next);
+  int findZone(int n);
+
+  Triangles triangles_;
+  Eigen::VectorXd inverse_mass_;
+  double thickness_ = 0.0;
+  int num_nodes_ = 0;
+  NodeNeighbours neighbours_;
+  Eigen::Matrix3Xd box_lower_, box_upper_;
+  SpatialHash hash_;
+  std::vector<ThreadScratch> scratch_;
+  std::vector<Collision> found_;     ///< collisions of the last detection, in node order
+  std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
+  std::vector<double> zone_mass_;
+  std::vector<double> zone_displacement_;  ///< 3 per zone root
+  std::vector<signed char> zone_pinned_;
+  std::vector<char> in_zone_;
+  long long growths_ = 0;
+};
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,219 @@
+#include "inflatable_deployment/core/contact/collision_filter.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "inflatable_deployment/core/contact/proximity.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+namespace {
+
+/// Loops over fewer nodes than this run on one thread (as in contact_term.cpp).
+constexpr int kParallelThreshold = 4096;
+/// Boxes touch within this much [m] (round-off of the min / max of the swept corners).
+constexpr double kBoxSlack = 1e-12;
+/// An impulse leaves the node at the end of the step at delta = min(|h(t)|, h*) from the plane on
+/// its side, but at least kMinSeparationFraction h*: a node that came from beyond the penalty's
+/// reach stops at its edge (where the penalty's potential is zero, so it takes over without a
+/// jump), one already inside stays at its distance (no normal velocity left: perfectly
+/// inelastic). Measured: putting every node back at h* gave a sheet shot at 40 m/s a rebound at
+/// 8 m/s and an 8.6 % energy balance error (a node that started inside h* was thrown out); a fixed
+/// fraction inside the reach (h*/4) made the validation tube's books 29 % off, the same pairs
+/// colliding step after step; half the distance at t let a pressed node creep to the plane
+/// (h(t) halving every step, down to 1e-15 m).
+constexpr double kMinSeparationFraction = 0.01;
+
+}  // namespace
+
+CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::VectorXd& inverse_mass, double thickness_m,
+                                 double cell_size_m)
+    : triangles_(triangles),
+      inverse_mass_(inverse_mass),
+      thickness_(thickness_m),
+      num_nodes_(static_cast<int>(inverse_mass.size())),
+      neighbours_(triangles, static_cast<int>(inverse_mass.size())),
+      hash_(cell_size_m, static_cast<int>(triangles.cols())) {
+  box_lower_.resize(3, triangles_.cols());
+  box_upper_.resize(3, triangles_.cols());
+  scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+}
+
+void CollisionFilter::detect(const Positions& x, const Positions& xn) {
+  const int num_triangles = static_cast<int>(triangles_.cols());
+  for (int t = 0; t < num_triangles; ++t) {
+    Vec3 lower = x.col(triangles_(0, t)).cwiseMin(xn.col(triangles_(0, t)));
+    Vec3 upper = x.col(triangles_(0, t)).cwiseMax(xn.col(triangles_(0, t)));
+    for (int v = 1; v < 3; ++v) {
+      lower = lower.cwiseMin(x.col(triangles_(v, t))).cwiseMin(xn.col(triangles_(v, t)));
+      upper = upper.cwiseMax(x.col(triangles_(v, t))).cwiseMax(xn.col(triangles_(v, t)));
+    }
+    box_lower_.col(t) = lower.array() - kBoxSlack;
+    box_upper_.col(t) = upper.array() + kBoxSlack;
+  }
+  hash_.build(box_lower_, box_upper_, num_triangles);
+
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (scratch_.size() < threads) {
+    scratch_.resize(threads);
+    ++growths_;
+  }
+  for (ThreadScratch& s : scratch_) {
+    s.collisions.clear();
+    if (s.stamp.size() != static_cast<std::size_t>(num_triangles)) {
+      s.stamp.assign(static_cast<std::size_t>(num_triangles), -1);
+      ++growths_;
+    }
+  }
+  // One contiguous node range per thread: the lists concatenated in thread order are in node
+  // order, for any thread count.
+#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
+  {
+    ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (int a = 0; a < num_nodes_; ++a) {
+      const Vec3 a0 = x.col(a), a1 = xn.col(a);
+      const Vec3 lower = a0.cwiseMin(a1), upper = a0.cwiseMax(a1);
+      Eigen::Vector3i lo, hi, cell;
+      if (!hash_.cellRange(lower, upper, lo, hi)) continue;
+      for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
+        for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
+          for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
+            hash_.forEachBoxInCell(cell, [&](int t) {
+              if (s.stamp[static_cast<std::size_t>(t)] == a) return;
+              s.stamp[static_cast<std::size_t>(t)] = a;
+              const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+              if (i == a || j == a || k == a) return;
+              // Across one edge of the node's own triangles: a fold-over, left to the penalty
+              // (counted by ContactTerm), see collision_filter.hpp.
+              if (neighbours_.acrossOneEdge(a, i, j, k)) return;
+              if ((upper.array() < box_lower_.col(t).array()).any() || (lower.array() > box_upper_.col(t).array()).any()) return;
+              // Side at both ends (each with its own normal): no change of side, no crossing.
+              const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
+              const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
+              const double h0 = n0.dot(a0 - x.col(i)), h1 = n1.dot(a1 - xn.col(i));
+              if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) return;
+              if (!nodeCrossesTriangle(a0, x.col(i), x.col(j), x.col(k), a1, xn.col(i), xn.col(j), xn.col(k), 0.0)) return;
+              s.collisions.push_back({a, t, h0 / n0.norm()});
+            });
+    }
+  }
+  found_.clear();
+  const std::size_t capacity = found_.capacity();
+  for (const ThreadScratch& s : scratch_) found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());
+  if (found_.capacity() != capacity) ++growths_;
+}
+
+bool CollisionFilter::impulse(const Collision& c, const Positions& /*x*/, Positions& xn) const {
+  const int a = c.node, i = triangles_(0, c.triangle), j = triangles_(1, c.triangle), k = triangles_(2, c.triangle);
+  NodeTriangleProximity p;
+  if (!nodeTriangleProximity(xn.col(a), xn.col(i), xn.col(j), xn.col(k), p)) return false;
+  const double side = c.start_distance > 0.0 ? 1.0 : -1.0;
+  const double delta = std::max(kMinSeparationFraction * thickness_, std::min(std::abs(c.start_distance), thickness_));
+  if (side * p.signed_distance >= delta) return false;  // already put back by an earlier impulse
+  double w[3] = {std::max(0.0, p.weight_i), std::max(0.0, p.weight_j), std::max(0.0, p.weight_k)};
+  const double sum = w[0] + w[1] + w[2];
+  if (!(sum > 0.0)) return false;
+  for (double& v : w) v /= sum;
+  const int corner[3] = {i, j, k};
+  double resistance = inverse_mass_[a];
+  for (int v = 0; v < 3; ++v) resistance += w[v] * w[v] * inverse_mass_[corner[v]];
+  if (!(resistance > 0.0)) return false;  // every node of the pair is immovable: the zones decide
+  const double lambda = (side * delta - p.signed_distance) / resistance;
+  xn.col(a) += inverse_mass_[a] * lambda * p.normal;
+  for (int v = 0; v < 3; ++v) xn.col(corner[v]) -= w[v] * inverse_mass_[corner[v]] * lambda * p.normal;
+  return true;
+}
+
+int CollisionFilter::findZone(int n) {
+  while (zone_parent_[static_cast<std::size_t>(n)] != n) {
+    zone_parent_[static_cast<std::size_t>(n)] = zone_parent_[static_cast<std::size_t>(zone_parent_[static_cast<std::size_t>(n)])];
+    n = zone_parent_[static_cast<std::size_t>(n)];
+  }
+  return n;
+}
+
+int CollisionFilter::zonePass(const Positions& x, Positions& xn) {
+  // Merge the nodes of every pair still colliding into zones.
+  for (const Collision& c : found_) {
+    const int nodes[4] = {c.node, triangles_(0, c.triangle), triangles_(1, c.triangle), triangles_(2, c.triangle)};
+    for (int n : nodes) in_zone_[static_cast<std::size_t>(n)] = 1;
+    for (int m = 1; m < 4; ++m) {
+      const int r0 = findZone(nodes[0]), r1 = findZone(nodes[m]);
+      if (r0 != r1) zone_parent_[static_cast<std::size_t>(std::max(r0, r1))] = std::min(r0, r1);
+    }
+  }
+  // Rigid translation of each zone: the mass-weighted mean displacement, or that of its first
+  // immovable node.
+  std::fill(zone_mass_.begin(), zone_mass_.end(), 0.0);
+  std::fill(zone_displacement_.begin(), zone_displacement_.end(), 0.0);
+  std::fill(zone_pinned_.begin(), zone_pinned_.end(), 0);
+  for (int n = 0; n < num_nodes_; ++n) {
+    if (!in_zone_[static_cast<std::size_t>(n)]) continue;
+    const std::size_t r = static_cast<std::size_t>(findZone(n));
+    const Vec3 d = xn.col(n) - x.col(n);
+    if (zone_pinned_[r]) continue;
+    if (!(inverse_mass_[n] > 0.0)) {
+      zone_pinned_[r] = 1;
+      for (int q = 0; q < 3; ++q) zone_displacement_[3 * r + q] = d[q];
+      continue;
+    }
+    const double m = 1.0 / inverse_mass_[n];
+    zone_mass_[r] += m;
+    for (int q = 0; q < 3; ++q) zone_displacement_[3 * r + q] += m * d[q];
+  }
+  int moved = 0;
+  for (int n = 0; n < num_nodes_; ++n) {
+    if (!in_zone_[static_cast<std::size_t>(n)] || !(inverse_mass_[n] > 0.0)) continue;
+    const std::size_t r = static_cast<std::size_t>(findZone(n));
+    const double scale = zone_pinned_[r] ? 1.0 : 1.0 / zone_mass_[r];
+    for (int q = 0; q < 3; ++q) xn(q, n) = x(q, n) + scale * zone_displacement_[3 * r + q];
+    ++moved;
+  }
+  return moved;
+}
+
+CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) {
+  CollisionFilterReport report;
+  if (triangles_.cols() == 0 || num_nodes_ == 0) return report;
+  for (int pass = 0; pass < kMaxImpulsePasses; ++pass) {
+    detect(x, xn);
+    ++report.passes;
+    if (found_.empty()) return report;
+    if (report.first_node < 0) report.first_node = found_.front().node;
+    for (const Collision& c : found_) report.collisions += impulse(c, x, xn) ? 1 : 0;
+  }
+  detect(x, xn);
+  ++report.passes;
+  if (found_.empty()) return report;
+
+  // Fallback: rigid impact zones, grown until nothing collides (each pass merges zones or adds
+  // nodes, so at most num_nodes passes).
+  if (zone_parent_.size() != static_cast<std::size_t>(num_nodes_)) {
+    zone_parent_.resize(static_cast<std::size_t>(num_nodes_));
+    zone_mass_.resize(static_cast<std::size_t>(num_nodes_));
+    zone_displacement_.resize(3 * static_cast<std::size_t>(num_nodes_));
+    zone_pinned_.resize(static_cast<std::size_t>(num_nodes_));
+    in_zone_.resize(static_cast<std::size_t>(num_nodes_));
+    ++growths_;
+  }
+  std::iota(zone_parent_.begin(), zone_parent_.end(), 0);
+  std::fill(in_zone_.begin(), in_zone_.end(), 0);
+  for (int pass = 0; pass <= num_nodes_; ++pass) {
+    report.zone_nodes = zonePass(x, xn);
+    detect(x, xn);
+    ++report.passes;
+    if (found_.empty()) return report;
+  }
+  report.resolved = false;
+  return report;
+}
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment
