@@ -144,6 +144,9 @@ void GasParams::validate(const std::string& key) const {
   requirePositive(key + ".initial_temperature_k", initial_temperature_k, "[K]");
   requireNonNegative(key + ".minimum_volume_m3", minimum_volume_m3, "[m^3]");
   requireNonNegative(key + ".max_substep_s", max_substep_s, "[s]");
+  if (implicit_above_substeps < 0) {
+    throw ConfigError(key + ".implicit_above_substeps", toText(implicit_above_substeps), "a count >= 0 (0 = always RK4)");
+  }
 }
 
 void PassageParams::validate(const std::string& key) const {

@@ -241,6 +241,7 @@ Scenario convert(const YAML::Node& root) {
     g.get("initial_temperature_k", s.gas.initial_temperature_k);
     g.get("minimum_volume_m3", s.gas.minimum_volume_m3);
     g.get("max_substep_s", s.gas.max_substep_s);
+    g.get("implicit_above_substeps", s.gas.implicit_above_substeps);
     g.finish();
   }
   forEachItem(r, "passages", [&](MapReader& item) {

@@ -176,6 +176,54 @@ TEST(GasNetwork, StiffSmallTanksNeedFewSubStepsAndStayConservative) {
               most, static_cast<double>(total) / steps, state.compartment_pressure[0], expected);
 }
 
+TEST(GasNetwork, VeryStiffStepsTakeBackwardEulerConservativelyAndMatchRK4) {
+  // Folded-compartment-like: two 5e-8 m^3 tanks (1e-3 of the case above) joined by 5e-4 m^2, a
+  // 1.7e-5 s structural step, 1 : 100 start. RK4 alone needs hundreds of sub-steps per step; with
+  // the default switch (implicit_above_substeps = 16) each step is one backward-Euler step. Both
+  // reach the closed-form equilibrium, conserve mass and energy to round-off and agree once the
+  // first-order transient (a few steps of 1.7e-5 s) has passed.
+  auto run = [](int implicit_above, int* most, int* implicit, std::vector<double>* history) {
+    GasModel model = rigidNetwork(2);
+    model.passages.push_back(link(5e-4, true));
+    model.implicit_above_substeps = implicit_above;
+    State state = initialState(model);
+    fill(model, state, 0, 5e-8, 2e4, 300.0);
+    fill(model, state, 1, 5e-8, 2e2, 300.0);
+    const double mass0 = sum(state.compartment_gas_mass);
+    const double energy0 = sum(state.compartment_internal_energy);
+    GasWorkspace workspace;
+    *most = 0;
+    *implicit = 0;
+    for (int step = 0; step < 200; ++step) {
+      updatePassages(model, Positions(3, 0), step * 1.7e-5, state);
+      const GasStepReport report = advanceGas(model, state, 1.7e-5, workspace);
+      *most = std::max(*most, report.substeps);
+      *implicit += report.implicit_substeps;
+      history->push_back(state.compartment_pressure[1]);
+      EXPECT_GT(state.compartment_gas_mass[1], 0.0);
+    }
+    EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, 1e-13 * mass0);
+    EXPECT_NEAR(sum(state.compartment_internal_energy), energy0, 1e-13 * energy0);
+    const double expected = (1.4 - 1.0) * energy0 / 1e-7;
+    EXPECT_NEAR(state.compartment_pressure[0], expected, 1e-6 * expected);
+    EXPECT_NEAR(state.compartment_pressure[1], expected, 1e-6 * expected);
+  };
+  int rk4_most = 0, rk4_implicit = 0, be_most = 0, be_implicit = 0;
+  std::vector<double> rk4, be;
+  run(0, &rk4_most, &rk4_implicit, &rk4);
+  run(16, &be_most, &be_implicit, &be);
+  EXPECT_GT(rk4_most, 100);
+  EXPECT_EQ(rk4_implicit, 0);
+  EXPECT_LE(be_most, 16);
+  EXPECT_GT(be_implicit, 0);
+  double worst_late = 0.0;
+  for (size_t i = 10; i < rk4.size(); ++i) worst_late = std::max(worst_late, std::abs(be[i] - rk4[i]) / rk4[i]);
+  EXPECT_LT(worst_late, 1e-6);
+  std::printf("[ figures  ] very stiff two-tank: RK4 at most %d sub-steps per step; backward Euler at most %d "
+              "(%d implicit in 200 steps); after 10 steps |P_BE / P_RK4 - 1| <= %.2e; at step 1 %.3g vs %.3g Pa\n",
+              rk4_most, be_most, be_implicit, worst_late, be[0], rk4[0]);
+}
+
 TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
   GasModel model = rigidNetwork(2);
   model.passages.push_back(link(1e-5, true));

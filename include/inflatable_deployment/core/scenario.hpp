@@ -19,14 +19,14 @@
 ///      fold: {pattern: fold_in_half, segments: 2, included_angle_deg: 40, flattened_arc_radius_m: 0.1}}
 /// rigid_bodies: [{name: tip_column, member: tube, attach: tip_ring, mass_kg: 0.0757, radius_m: 0.005, height_m: 0.03}]
 /// gas: {specific_gas_constant_j_kgk: 296.798, heat_capacity_ratio: 1.4, ambient_pressure_pa: 1030,
-///       initial_pressure_pa: 1030, initial_temperature_k: 300.68}
+///       initial_pressure_pa: 1030, initial_temperature_k: 300.68, implicit_above_substeps: 16}
 /// passages: [{name: fold, from: tube_0, to: tube_1, area_m2: 2e-5, ...}]
 /// valves: [{name: inlet, compartment: tube_0, mode: supply, ...}]
 /// valve_schedule: [{time_s: 0, valve: inlet, action: open, value: 1}]
 /// membrane: {wrinkling: true, slack_residual_factor: 0.001}
 /// hinges: {enabled: true}
 /// damping: {mass_proportional_ratio: 0.02, stiffness_proportional_ratio: 0.0}
-/// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false}
+/// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false, collision_filter: true}
 /// joints: {closing_time_s: 0}
 /// gravity: {enabled: false, acceleration_m_s2: [0, 0, -9.81]}
 /// integrator: {time_step_s: 0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 0.5, threads: 0}
@@ -123,6 +123,10 @@ struct GasParams {
   double initial_temperature_k = 293.15;         ///< residual gas temperature [K]
   double minimum_volume_m3 = 0.0;                ///< clamp of V; 0 = 1e-4 x design volume per compartment
   double max_substep_s = 0.0;                    ///< RK4 sub-step cap [s]; 0 = automatic
+  /// Stiff steps: when the RK4 stability rule asks for more than this many sub-steps in one
+  /// structural step (small folded compartments, fast equalisation), the step is taken by backward
+  /// Euler instead (gas_network.hpp); 0 = always RK4 [-].
+  int implicit_above_substeps = 16;
   void validate(const std::string& key) const;
 };
 

@@ -89,7 +89,7 @@ struct State {
   int valve_schedule_next = 0;                     ///< next entry of the time-sorted valve schedule to apply
   long long valve_commands_rejected = 0;           ///< run-time valve commands rejected so far
   std::string valve_command_last_error;            ///< message of the last rejected valve command
-  int gas_substeps = 0;                            ///< RK4 sub-steps used by the last gas step
+  int gas_substeps = 0;                            ///< sub-steps used by the last gas step (RK4, or backward Euler when stiff)
 
   // hinges
   std::vector<double> hinge_included_angle_rad;    ///< angle between the two segment axes [rad]

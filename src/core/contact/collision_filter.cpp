@@ -44,7 +44,7 @@ CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::Vector
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
 }
 
-void CollisionFilter::detect(const Positions& x, const Positions& xn) {
+void CollisionFilter::detect(const Positions& x, const Positions& xn, double margin) {
   const int num_triangles = static_cast<int>(triangles_.cols());
   for (int t = 0; t < num_triangles; ++t) {
     Vec3 lower = x.col(triangles_(0, t)).cwiseMin(xn.col(triangles_(0, t)));
@@ -53,8 +53,8 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn) {
       lower = lower.cwiseMin(x.col(triangles_(v, t))).cwiseMin(xn.col(triangles_(v, t)));
       upper = upper.cwiseMax(x.col(triangles_(v, t))).cwiseMax(xn.col(triangles_(v, t)));
     }
-    box_lower_.col(t) = lower.array() - kBoxSlack;
-    box_upper_.col(t) = upper.array() + kBoxSlack;
+    box_lower_.col(t) = lower.array() - (kBoxSlack + margin);
+    box_upper_.col(t) = upper.array() + (kBoxSlack + margin);
   }
   hash_.build(box_lower_, box_upper_, num_triangles);
 
@@ -65,6 +65,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn) {
   }
   for (ThreadScratch& s : scratch_) {
     s.collisions.clear();
+    s.candidates.clear();
     if (s.stamp.size() != static_cast<std::size_t>(num_triangles)) {
       s.stamp.assign(static_cast<std::size_t>(num_triangles), -1);
       ++growths_;
@@ -78,7 +79,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn) {
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 a0 = x.col(a), a1 = xn.col(a);
-      const Vec3 lower = a0.cwiseMin(a1), upper = a0.cwiseMax(a1);
+      const Vec3 lower = a0.cwiseMin(a1).array() - margin, upper = a0.cwiseMax(a1).array() + margin;
       Eigen::Vector3i lo, hi, cell;
       if (!hash_.cellRange(lower, upper, lo, hi)) continue;
       for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
@@ -89,10 +90,11 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn) {
               s.stamp[static_cast<std::size_t>(t)] = a;
               const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
               if (i == a || j == a || k == a) return;
+              if ((upper.array() < box_lower_.col(t).array()).any() || (lower.array() > box_upper_.col(t).array()).any()) return;
               // Across one edge of the node's own triangles: a fold-over, left to the penalty
               // (counted by ContactTerm), see collision_filter.hpp.
               if (neighbours_.acrossOneEdge(a, i, j, k)) return;
-              if ((upper.array() < box_lower_.col(t).array()).any() || (lower.array() > box_upper_.col(t).array()).any()) return;
+              s.candidates.push_back({a, t});
               // Side at both ends (each with its own normal): no change of side, no crossing.
               const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
               const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
@@ -104,8 +106,32 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn) {
     }
   }
   found_.clear();
+  candidates_.clear();
+  const std::size_t capacity = found_.capacity(), candidate_capacity = candidates_.capacity();
+  for (const ThreadScratch& s : scratch_) {
+    found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());
+    candidates_.insert(candidates_.end(), s.candidates.begin(), s.candidates.end());
+  }
+  if (found_.capacity() != capacity || candidates_.capacity() != candidate_capacity) ++growths_;
+}
+
+void CollisionFilter::testCandidates(const Positions& x, const Positions& xn) {
+  found_.clear();
   const std::size_t capacity = found_.capacity();
-  for (const ThreadScratch& s : scratch_) found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());
+  for (const std::pair<int, int>& pair : candidates_) {
+    const int a = pair.first, t = pair.second;
+    const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+    if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||
+          dirty_[static_cast<std::size_t>(k)])) {
+      continue;
+    }
+    const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
+    const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
+    const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
+    if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
+    if (!nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
+    found_.push_back({a, t, h0 / n0.norm()});
+  }
   if (found_.capacity() != capacity) ++growths_;
 }
 
@@ -181,34 +207,57 @@ int CollisionFilter::zonePass(const Positions& x, Positions& xn) {
 CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) {
   CollisionFilterReport report;
   if (triangles_.cols() == 0 || num_nodes_ == 0) return report;
-  for (int pass = 0; pass < kMaxImpulsePasses; ++pass) {
-    detect(x, xn);
+  if (dirty_.size() != static_cast<std::size_t>(num_nodes_)) {
+    dirty_.assign(static_cast<std::size_t>(num_nodes_), 0);
+    ++growths_;
+  }
+  // Candidate margin: an impulse moves a node by at most about its own displacement plus h*, so
+  // pairs farther apart than that (twice, for safety) cannot meet in the later passes; a full
+  // detection at the end verifies it anyway.
+  double largest = 0.0;
+  for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, (xn.col(n) - x.col(n)).squaredNorm());
+  const double margin = 2.0 * (std::sqrt(largest) + thickness_);
+  bool zones_ready = false;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    detect(x, xn, margin);
     ++report.passes;
     if (found_.empty()) return report;
     if (report.first_node < 0) report.first_node = found_.front().node;
-    for (const Collision& c : found_) report.collisions += impulse(c, x, xn) ? 1 : 0;
-  }
-  detect(x, xn);
-  ++report.passes;
-  if (found_.empty()) return report;
-
-  // Fallback: rigid impact zones, grown until nothing collides (each pass merges zones or adds
-  // nodes, so at most num_nodes passes).
-  if (zone_parent_.size() != static_cast<std::size_t>(num_nodes_)) {
-    zone_parent_.resize(static_cast<std::size_t>(num_nodes_));
-    zone_mass_.resize(static_cast<std::size_t>(num_nodes_));
-    zone_displacement_.resize(3 * static_cast<std::size_t>(num_nodes_));
-    zone_pinned_.resize(static_cast<std::size_t>(num_nodes_));
-    in_zone_.resize(static_cast<std::size_t>(num_nodes_));
-    ++growths_;
-  }
-  std::iota(zone_parent_.begin(), zone_parent_.end(), 0);
-  std::fill(in_zone_.begin(), in_zone_.end(), 0);
-  for (int pass = 0; pass <= num_nodes_; ++pass) {
-    report.zone_nodes = zonePass(x, xn);
-    detect(x, xn);
-    ++report.passes;
-    if (found_.empty()) return report;
+    // Impulses, then only the candidate pairs with a node moved by them, until none collides.
+    for (int pass = 0; pass < kMaxImpulsePasses && !found_.empty(); ++pass) {
+      std::fill(dirty_.begin(), dirty_.end(), 0);
+      for (const Collision& c : found_) {
+        if (!impulse(c, x, xn)) continue;
+        ++report.collisions;
+        dirty_[static_cast<std::size_t>(c.node)] = 1;
+        for (int v = 0; v < 3; ++v) dirty_[static_cast<std::size_t>(triangles_(v, c.triangle))] = 1;
+      }
+      testCandidates(x, xn);
+      ++report.passes;
+    }
+    if (found_.empty()) continue;  // verify with a full detection
+    // Fallback: rigid impact zones, grown until nothing collides (each pass merges zones or adds
+    // nodes, so at most num_nodes passes).
+    if (!zones_ready) {
+      if (zone_parent_.size() != static_cast<std::size_t>(num_nodes_)) {
+        zone_parent_.resize(static_cast<std::size_t>(num_nodes_));
+        zone_mass_.resize(static_cast<std::size_t>(num_nodes_));
+        zone_displacement_.resize(3 * static_cast<std::size_t>(num_nodes_));
+        zone_pinned_.resize(static_cast<std::size_t>(num_nodes_));
+        in_zone_.resize(static_cast<std::size_t>(num_nodes_));
+        ++growths_;
+      }
+      std::iota(zone_parent_.begin(), zone_parent_.end(), 0);
+      std::fill(in_zone_.begin(), in_zone_.end(), 0);
+      zones_ready = true;
+    }
+    for (int pass = 0; pass <= num_nodes_ && !found_.empty(); ++pass) {
+      report.zone_nodes = zonePass(x, xn);
+      for (int n = 0; n < num_nodes_; ++n) dirty_[static_cast<std::size_t>(n)] = in_zone_[static_cast<std::size_t>(n)];
+      testCandidates(x, xn);
+      ++report.passes;
+    }
+    if (!found_.empty()) break;
   }
   report.resolved = false;
   return report;

@@ -108,6 +108,7 @@ GasModel buildGasModel(const Scenario& scenario, const Assembly& assembly) {
   model.initial_pressure_pa = params.initial_pressure_pa;
   model.initial_temperature_k = params.initial_temperature_k;
   model.max_substep_s = params.max_substep_s;
+  model.implicit_above_substeps = params.implicit_above_substeps;
 
   // Compartments: copy the closed surfaces, derive the minimum volumes.
   for (size_t j = 0; j < assembly.compartments.size(); ++j) {

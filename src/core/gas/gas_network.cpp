@@ -198,6 +198,119 @@ void accumulate(GasFlows& sum, const GasFlows& flows, double weight) {
   add(sum.compartment_out, flows.compartment_out);
 }
 
+/// Backward Euler over [0, dt] in 1, 2, 4, .. kMaxImplicitSplits sub-steps (gas_network.hpp);
+/// on success writes m, U into w.mass / w.energy and the step-averaged flows into w.step_flows
+/// and returns true; on failure leaves them as they were and returns false.
+template <typename SetVolumes>
+bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, GasWorkspace& w, SetVolumes& setVolumes,
+                       GasStepReport& report) {
+  constexpr int kMaxImplicitSplits = 16;
+  constexpr int kMaxNewton = 40;
+  constexpr double kTolerance = 1e-10;
+  const size_t nc = model.compartments.size();
+  const int n = static_cast<int>(2 * nc);
+  if (w.y0.size() != n) {
+    for (Eigen::VectorXd* v : {&w.y0, &w.y, &w.f, &w.f_perturbed, &w.residual, &w.delta}) v->resize(n);
+    w.jacobian.resize(n, n);
+    w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+  }
+  // y = (m_0 .. m_nc-1, U_0 .. U_nc-1); rates f(y) at the sub-step's end volumes.
+  auto rates = [&](const Eigen::VectorXd& y, Eigen::VectorXd& out, GasFlows* flows) {
+    gasRates(model, state, y.data(), y.data() + nc, w.volume.data(), w.volume_rate.data(), out.data(), out.data() + nc, flows);
+  };
+  double mass_scale = 0.0, energy_scale = 0.0;
+  for (size_t j = 0; j < nc; ++j) {
+    mass_scale = std::max(mass_scale, w.mass[j]);
+    energy_scale = std::max(energy_scale, w.energy[j]);
+  }
+  mass_scale = std::max(mass_scale * 1e-6, 1e-30);
+  energy_scale = std::max(energy_scale * 1e-6, 1e-30);
+  auto scaleOf = [&](int i) { return i < static_cast<int>(nc) ? mass_scale : energy_scale; };
+  auto scaledNorm = [&](const Eigen::VectorXd& r) {
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, std::abs(r[i]) / (std::abs(w.y0[i]) + scaleOf(i)));
+    return worst;
+  };
+
+  for (int splits = 1; splits <= kMaxImplicitSplits; splits *= 2) {
+    const double h = dt_s / splits;
+    for (size_t j = 0; j < nc; ++j) {
+      w.y0[static_cast<int>(j)] = w.mass[j];
+      w.y0[static_cast<int>(nc + j)] = w.energy[j];
+    }
+    GasFlows& sum = w.step_flows;
+    for (auto* buffer : {&sum.valve, &sum.passage, &sum.vent, &sum.compartment_in, &sum.compartment_out}) {
+      std::fill(buffer->begin(), buffer->end(), 0.0);
+    }
+    bool ok = true;
+    int iterations = 0;
+    for (int sub = 0; sub < splits && ok; ++sub) {
+      setVolumes((sub + 1) * h);
+      w.y = w.y0;
+      bool converged = false;
+      for (int it = 0; it < kMaxNewton; ++it) {
+        ++iterations;
+        rates(w.y, w.f, nullptr);
+        w.residual = w.y - w.y0 - h * w.f;
+        double worst = 0.0;
+        for (int i = 0; i < n; ++i) worst = std::max(worst, std::abs(w.residual[i]) / (std::abs(w.y0[i]) + std::abs(w.y[i]) + scaleOf(i)));
+        if (!std::isfinite(worst)) break;
+        if (worst < kTolerance) {
+          converged = true;
+          break;
+        }
+        // Jacobian I - h df/dy by forward differences.
+        for (int c = 0; c < n; ++c) {
+          const double saved = w.y[c];
+          const double step = 1e-7 * (std::abs(saved) + scaleOf(c));
+          w.y[c] = saved + step;
+          rates(w.y, w.f_perturbed, nullptr);
+          w.y[c] = saved;
+          w.jacobian.col(c) = -h * (w.f_perturbed - w.f) / step;
+          w.jacobian(c, c) += 1.0;
+        }
+        w.lu.compute(w.jacobian);
+        w.delta = w.lu.solve(-w.residual);
+        // Damped so that no mass or energy falls below a tenth of its value.
+        double alpha = 1.0;
+        for (int i = 0; i < n; ++i) {
+          if (w.y[i] + w.delta[i] < 0.1 * w.y[i]) alpha = std::min(alpha, 0.9 * w.y[i] / std::max(-w.delta[i], 1e-300));
+        }
+        // Backtracking on the residual (the orifice law's slope is unbounded as the pressures
+        // equalise, where a full Newton step overshoots): halve until the scaled residual drops.
+        const double before = scaledNorm(w.residual);
+        w.f_perturbed = w.y;
+        for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
+          w.y = w.f_perturbed + alpha * w.delta;
+          if ((w.y.array() < 0.0).any()) continue;
+          rates(w.y, w.f, nullptr);
+          w.residual = w.y - w.y0 - h * w.f;
+          if (scaledNorm(w.residual) < before) break;
+        }
+      }
+      if (!converged || (w.y.array() < 0.0).any()) {
+        ok = false;
+        break;
+      }
+      // Flows at the converged state, weighted by the sub-step (sum of flow x h = change of mass).
+      rates(w.y, w.f, &w.stage_flows[0]);
+      accumulate(sum, w.stage_flows[0], h / dt_s);
+      w.y0 = w.y;
+    }
+    report.newton_iterations += iterations;
+    if (!ok) continue;
+    for (size_t j = 0; j < nc; ++j) {
+      w.mass[j] = w.y0[static_cast<int>(j)];
+      w.energy[j] = w.y0[static_cast<int>(nc + j)];
+    }
+    report.substeps += splits;
+    report.implicit_substeps += splits;
+    report.smallest_substep_s = h;
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWorkspace& w) {
@@ -234,7 +347,23 @@ GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWo
              &w.stage_flows[index]);
   };
 
-  double s = 0.0;
+  // Stiff step: backward Euler over the whole step (file doc), else RK4 below.
+  bool done = false;
+  if (model.implicit_above_substeps > 0) {
+    setVolumes(0.0);
+    const double lambda = fastestRate(model, state, m.data(), u.data(), volume.data(), rate.data());
+    report.fastest_rate_1_s = lambda;
+    if (dt_s * lambda / model.substep_stiffness_factor > static_cast<double>(model.implicit_above_substeps)) {
+      done = backwardEulerStep(model, state, dt_s, w, setVolumes, report);
+    }
+  }
+
+  if (!done) {
+    for (auto* buffer : {&sum.valve, &sum.passage, &sum.vent, &sum.compartment_in, &sum.compartment_out}) {
+      std::fill(buffer->begin(), buffer->end(), 0.0);
+    }
+  }
+  double s = done ? dt_s : 0.0;
   while (s < dt_s) {
     // Sub-step size from the stiffness estimate at the start of the sub-step.
     setVolumes(s);

@@ -28,7 +28,11 @@
 ///        x_A += lambda / m_A n,   x_k -= w_k lambda / m_k n   (w_k clamped to [0, 1], sum 1),
 ///    so that sum m dx = 0: linear momentum is conserved exactly (except through nodes of
 ///    infinite mass, fixed or rigid-body, which do not move).
-/// 4. Steps 1-3 repeat (at most kMaxImpulsePasses passes) until no pair collides.
+/// 4. Steps 2-3 repeat on the candidate pairs of step 1 (boxes inflated by twice the largest
+///    displacement plus h*) that hold a node the last impulses moved, at most kMaxImpulsePasses
+///    times, until none collides; then a full detection verifies (at most kMaxRounds rounds).
+///    (Measured on the antenna: a full detection per pass, with pairs colliding step after step,
+///    took 83 % of the step.)
 /// 5. Fallback, rigid impact zones: the nodes of the pairs still colliding are merged into zones
 ///    (union-find, growing with each pass); a zone moves rigidly by the mass-weighted mean of its
 ///    displacements (momentum conserved), or by the displacement of its infinite-mass node if it
@@ -39,6 +43,7 @@
 /// (simulator.cpp): an inelastic collision dissipates energy, and the balance accounts for it.
 /// Allocation: buffers grow in the first steps only.
 
+#include <utility>
 #include <vector>
 
 #include "inflatable_deployment/core/assembly.hpp"
@@ -61,6 +66,7 @@ struct CollisionFilterReport {
 class CollisionFilter {
  public:
   static constexpr int kMaxImpulsePasses = 32;
+  static constexpr int kMaxRounds = 4;  ///< full detections per apply (each verifies the last round)
 
   /// @param triangles      3 x num_triangles node indices
   /// @param inverse_mass   1 / m per node [1/kg], 0 for nodes that must not move (fixed, rigid body)
@@ -83,10 +89,15 @@ class CollisionFilter {
   };
   struct ThreadScratch {
     std::vector<Collision> collisions;
+    std::vector<std::pair<int, int>> candidates;
     std::vector<int> stamp;  ///< (num_triangles) last node that visited the triangle
   };
 
-  void detect(const Positions& x, const Positions& x_next);
+  /// Full detection (hash of the swept boxes inflated by `margin`): collisions into found_, every
+  /// pair whose inflated boxes overlap into candidates_.
+  void detect(const Positions& x, const Positions& x_next, double margin);
+  /// The candidate pairs with a node marked in dirty_ only (the passes after impulses).
+  void testCandidates(const Positions& x, const Positions& x_next);
   bool impulse(const Collision& c, const Positions& x, Positions& x_next) const;
   int zonePass(const Positions& x, Positions& x_next);
   int findZone(int n);
@@ -100,6 +111,8 @@ class CollisionFilter {
   SpatialHash hash_;
   std::vector<ThreadScratch> scratch_;
   std::vector<Collision> found_;     ///< collisions of the last detection, in node order
+  std::vector<std::pair<int, int>> candidates_;  ///< (node, triangle) pairs of the last full detection
+  std::vector<char> dirty_;          ///< nodes moved by the last impulses or zone pass
   std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
   std::vector<double> zone_mass_;
   std::vector<double> zone_displacement_;  ///< 3 per zone root

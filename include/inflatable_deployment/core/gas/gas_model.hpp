@@ -105,6 +105,7 @@ struct GasModel {
   double substep_stiffness_factor = 1.0;  ///< sub-step h <= factor / lambda_max (lambda: fastest rate) [-];
                                           ///< classic RK4 is stable to h lambda = 2.78 on a real eigenvalue
   int max_substeps = 100000;              ///< hard cap of sub-steps per structural step
+  int implicit_above_substeps = 16;       ///< backward Euler when RK4 would need more sub-steps (0 = never)
   double regulator_band_fraction = 0.01;  ///< regulator throttling band / target [-]
   std::vector<GasCompartment> compartments;
   std::vector<GasPassage> passages;

@@ -15,8 +15,22 @@
 ///   orifice:  k R_s (|d mdot/d P_u| T_u / V_u + |d mdot/d P_d| T_d / V_d)  (~ (d mdot/d m) of both sides)
 ///   volume:   (k - 1) |dV/dt| / V   (adiabatic compression)
 /// A sub-step that would make a mass or an energy negative is retried at half the size.
+///
+/// Stiff steps (GasModel::implicit_above_substeps > 0 and dt lambda_max / substep_stiffness_factor
+/// above it at the start of the step): backward Euler over the step instead, y = (m, U),
+///   y1 = y0 + dt f(y1, V(t + dt), dV/dt),
+/// solved by Newton with the Jacobian I - dt df/dy by finite differences of gasRates() (dense LU,
+/// 2 x compartments unknowns), halving into 2, 4, .. 16 sub-steps if Newton fails or a mass or an
+/// energy would turn negative, and RK4 as the last resort. The flows at y1 move mass and energy
+/// from one compartment to the other as in RK4, so mass and energy stay conserved to round-off;
+/// first order in dt, but stable at any dt lambda: the fast modes it damps (the equalisation of a
+/// folded compartment of 1e-4 of its volume, lambda up to 1e7 1/s) are in quasi-equilibrium
+/// over a structural step (measured: thousands of RK4 sub-steps per structural step on the
+/// antenna's first steps, against one backward-Euler step).
 
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "inflatable_deployment/core/gas/gas_model.hpp"
 #include "inflatable_deployment/core/state.hpp"
@@ -41,11 +55,17 @@ struct GasWorkspace {
   std::vector<double> dmass[4], denergy[4];                    // RK4 stage rates
   GasFlows stage_flows[4];                                     // RK4 stage flows
   GasFlows step_flows;                                         // step-averaged flows
+  // Backward Euler (sized 2 x num_compartments on first use)
+  Eigen::VectorXd y0, y, f, f_perturbed, residual, delta;
+  Eigen::MatrixXd jacobian;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
 };
 
 /// Diagnostics of one advanceGas() call.
 struct GasStepReport {
-  int substeps = 0;             ///< RK4 sub-steps taken
+  int substeps = 0;             ///< sub-steps taken (RK4 and backward Euler)
+  int implicit_substeps = 0;    ///< of which backward Euler
+  int newton_iterations = 0;    ///< Newton iterations of the backward-Euler sub-steps
   int halvings = 0;             ///< sub-steps retried at half size (positivity)
   double smallest_substep_s = 0.0;
   double fastest_rate_1_s = 0.0;  ///< largest lambda met [1/s]
