@@ -92,13 +92,17 @@ TEST(TubeDeployment, WholeRunWithoutCrossings) {
   const RunSummary r = runTube(0.6);
   EXPECT_EQ(r.crossings, 0);
   // Fold-overs (a triangle flap folding over its neighbour at the crease as the fold snaps open,
-  // left to the penalty, collision_filter.hpp) stay a handful per ring: measured 101 events, with
-  // the flap held at most 0.58 mm on the wrong side (penetration 0.97 mm, h* 0.39 mm).
+  // left to the penalty, collision_filter.hpp) stay a handful: measured 5 events (101 with the
+  // impulses' earlier floor of h*/100, 21 crossings in all before the filter).
   EXPECT_LT(r.fold_overs, 200);
   std::printf("fold-overs %lld, max penetration %.3g m\n", r.fold_overs, r.max_penetration_m);
-  // Both compartments reach the regulators' 31 kPa gauge (within 5 %: the gas is still settling)
-  // and the fold opens to within 5 deg of straight (measured 178.5 deg).
-  EXPECT_NEAR(r.final_gauge_pa[0], 31e3, 0.05 * 31e3);
-  EXPECT_NEAR(r.final_gauge_pa[1], 31e3, 0.05 * 31e3);
+  // Both compartments reach the regulator's 31 kPa gauge. The inflated tube still breathes at the
+  // end (volume +-2 %, pressure 31.5-34.2 kPa gauge over the last 0.2 s, period about 15 ms), and
+  // the regulator only ever adds gas, so the final sample lies from the target to 10 % above it
+  // (measured 33.2 kPa) - and the fold opens to within 5 deg of straight (measured 179.5 deg).
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_GT(r.final_gauge_pa[j], 0.97 * 31e3) << "compartment " << j;
+    EXPECT_LT(r.final_gauge_pa[j], 1.10 * 31e3) << "compartment " << j;
+  }
   EXPECT_GT(r.max_angle_deg, 175.0);
 }

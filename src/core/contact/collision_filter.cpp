@@ -19,15 +19,17 @@ constexpr int kParallelThreshold = 4096;
 /// Boxes touch within this much [m] (round-off of the min / max of the swept corners).
 constexpr double kBoxSlack = 1e-12;
 /// An impulse leaves the node at the end of the step at delta = min(|h(t)|, h*) from the plane on
-/// its side, but at least kMinSeparationFraction h*: a node that came from beyond the penalty's
-/// reach stops at its edge (where the penalty's potential is zero, so it takes over without a
-/// jump), one already inside stays at its distance (no normal velocity left: perfectly
-/// inelastic). Measured: putting every node back at h* gave a sheet shot at 40 m/s a rebound at
-/// 8 m/s and an 8.6 % energy balance error (a node that started inside h* was thrown out); a fixed
-/// fraction inside the reach (h*/4) made the validation tube's books 29 % off, the same pairs
-/// colliding step after step; half the distance at t let a pressed node creep to the plane
-/// (h(t) halving every step, down to 1e-15 m).
-constexpr double kMinSeparationFraction = 0.01;
+/// its side (at least kMinSeparationM): a node that came from beyond the penalty's reach stops at
+/// its edge (where the penalty's potential is zero, so it takes over without a jump), one already
+/// inside stays at its distance (no normal velocity left: perfectly inelastic). Measured: putting
+/// every node back at h* gave a sheet shot at 40 m/s a rebound at 8 m/s and an 8.6 % energy
+/// balance error (a node that started inside h* was thrown out); a fixed fraction inside the
+/// reach (h*/4) made the validation tube's books 29 % off, the same pairs colliding step after
+/// step; half the distance at t let a pressed node creep to the plane (h(t) halving every step,
+/// down to 1e-15 m); a floor of h*/100 made a node squeezed between two layers 1e-9 m apart
+/// unresolvable by impulses (the target beyond the other layer): 393 impulses and 4 impact-zone
+/// nodes on the tube, against 131 and 0 without it.
+constexpr double kMinSeparationM = 1e-12;
 
 }  // namespace
 
@@ -140,7 +142,7 @@ bool CollisionFilter::impulse(const Collision& c, const Positions& /*x*/, Positi
   NodeTriangleProximity p;
   if (!nodeTriangleProximity(xn.col(a), xn.col(i), xn.col(j), xn.col(k), p)) return false;
   const double side = c.start_distance > 0.0 ? 1.0 : -1.0;
-  const double delta = std::max(kMinSeparationFraction * thickness_, std::min(std::abs(c.start_distance), thickness_));
+  const double delta = std::max(kMinSeparationM, std::min(std::abs(c.start_distance), thickness_));
   if (side * p.signed_distance >= delta) return false;  // already put back by an earlier impulse
   double w[3] = {std::max(0.0, p.weight_i), std::max(0.0, p.weight_j), std::max(0.0, p.weight_k)};
   const double sum = w[0] + w[1] + w[2];

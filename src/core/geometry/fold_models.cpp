@@ -460,26 +460,37 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   // the section plane (its layers' offset direction) out of the vertical mitre plane keeps them
   // apart at smaller tilts. Candidates whose folded torus has non-adjacent triangles closer than
   // kTorusLayerClearance x gap are rejected; the rest are ranked by the RMS edge strain.
+  // Fine sections (refinement 4: 24 nodes per ring) bring the layers near the flattened
+  // section's tips closer than any (lean, tilt) can undo (measured: at most 2.29 mm against the
+  // 2.5 mm clearance); then the candidate with the widest spacing is taken instead.
   const double clearance = kTorusLayerClearance * gap;
   double tilt = 0.0, best_lean = 0.0, best_cost = std::numeric_limits<double>::infinity();
+  double widest = 0.0, widest_lean = 0.0, widest_tilt = 0.0;
   auto consider = [&](double candidate_lean, double candidate_tilt) {
     lean = candidate_lean;
     const double c = cost(candidate_tilt);
-    if (!(c < best_cost)) return;
+    if (!(c < best_cost) && best_cost < std::numeric_limits<double>::infinity()) return;
     place(candidate_tilt, solveDrop(candidate_tilt, nullptr), x);
-    if (minNonAdjacentDistance(x, g.triangles, clearance) < clearance) return;
+    const double spacing = minNonAdjacentDistance(x, g.triangles, clearance);
+    if (spacing > widest) widest = spacing, widest_lean = candidate_lean, widest_tilt = candidate_tilt;
+    if (spacing < clearance || !(c < best_cost)) return;
     best_cost = c, tilt = candidate_tilt, best_lean = candidate_lean;
   };
   const double dt = degToRad(0.5);
   for (int il = 0; il <= 12; ++il) {
     for (int it = -10; it <= 60; ++it) consider(0.05 * il, it * dt);
   }
-  const double coarse_lean = best_lean, coarse_tilt = tilt;
+  const bool cleared = best_cost < std::numeric_limits<double>::infinity();
+  const double coarse_lean = cleared ? best_lean : widest_lean, coarse_tilt = cleared ? tilt : widest_tilt;
   for (int il = -5; il <= 5; ++il) {
     for (int it = -5; it <= 5; ++it) consider(coarse_lean + 0.01 * il, coarse_tilt + 0.1 * dt * it);
   }
   if (!(best_cost < std::numeric_limits<double>::infinity())) {
-    throw ConfigError(m.name + ".fold", "zigzag", "a fold whose flattened sides keep their layers apart");
+    if (!(widest > 0.0)) {
+      throw ConfigError(m.name + ".fold", "zigzag", "a fold whose flattened sides keep their layers apart");
+    }
+    best_lean = widest_lean;
+    tilt = widest_tilt;
   }
   lean = best_lean;
   const double drop = solveDrop(tilt, nullptr);

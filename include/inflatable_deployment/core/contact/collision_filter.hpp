@@ -19,11 +19,11 @@
 ///    step after step against the pressure that folds it (the validation tube's crease as the
 ///    fold snaps open) took, measured over the tube's 0.6 s, 1.95 million impulses and 236,000
 ///    impact-zone nodes, 4.5 times the wall time, and an energy balance error of 88 %, against
-///    393 impulses and 3.0 % without them. They are fold-overs, counted apart by ContactTerm
-///    (ContactDiagnostics::fold_overs: 7 on that run) and pushed back by its penalty.
+///    a few hundred impulses and 3.0 % without them. They are fold-overs, counted apart by
+///    ContactTerm (ContactDiagnostics::fold_overs: 5 on that run) and pushed back by its penalty.
 /// 3. Response, in node order (deterministic): the inelastic impulse that brings the node back to
-///    its side of the triangle at distance delta = min(|h(t)|, h*) (at least h* / 100) at the end
-///    of the step (see collision_filter.cpp), by the mass-weighted projection
+///    its side of the triangle at distance delta = min(|h(t)|, h*) at the end of the step (see
+///    collision_filter.cpp), by the mass-weighted projection
 ///        lambda = (side delta - h(t+dt)) / (1/m_A + sum_k w_k^2 / m_k),
 ///        x_A += lambda / m_A n,   x_k -= w_k lambda / m_k n   (w_k clamped to [0, 1], sum 1),
 ///    so that sum m dx = 0: linear momentum is conserved exactly (except through nodes of
