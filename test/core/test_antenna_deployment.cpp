@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/scenario_loader.hpp"
+#include "inflatable_deployment/core/session.hpp"
 
 using namespace inflatable_deployment::core;
 
@@ -124,4 +126,28 @@ TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
               1e-3)
         << member.name;
   }
+}
+
+// Issue 6: through the contact-rich start (the stowed layers released, the tubes' crease rings
+// collapsing at up to 25 m/s in the first 0.3 ms, the torus and tubes pressurising) no node
+// passes through a triangle. Paper resolution, 0.05 s (2,900 steps). Measured: 0 crossings,
+// 0 fold-overs, 976 filter impulses, 54 impact-zone nodes, energy balance error 2.8 %. (The same
+// at refinement 4, 9,578 nodes, over its first 5 ms: 0 crossings, 5,904 impulses, 0.34 %;
+// 143 s of wall time, so it is a documented run, docs/VALIDATION.md, not a unit test.)
+
+TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
+  DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
+                                       {parseOverride("integrator.threads=1"), parseOverride("integrator.duration_s=0.05")}));
+  while (!s.finished() && s.step()) {
+    ASSERT_EQ(s.state().contact.crossings, 0) << "t = " << s.state().time_s;
+  }
+  const State& st = s.state();
+  ASSERT_FALSE(st.pause.paused) << st.pause.reason;
+  EXPECT_EQ(st.contact.total_crossings, 0);
+  EXPECT_LE(st.contact.total_fold_overs, 10);
+  EXPECT_GT(st.contact.total_collisions, 0);  // the filter is what holds it
+  EXPECT_LT(st.energy.balance_relative_error, 0.05);
+  std::printf("antenna 0.05 s: crossings %lld, fold-overs %lld, impulses %lld, impact-zone nodes %lld, energy balance %.3g\n",
+              st.contact.total_crossings, st.contact.total_fold_overs, st.contact.total_collisions,
+              st.contact.total_zone_nodes, st.energy.balance_relative_error);
 }
