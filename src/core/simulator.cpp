@@ -326,7 +326,8 @@ bool Simulator::advance(State& state, double dt) {
   }
 
   // Collision filter (contact): corrections dx of x(t+dt), booked as the impulse force
-  // m dx / dt^2 (Dissipative: trapezoidal work through t, as the other dissipative terms).
+  // (m/dt^2 + c/2dt) dx that the update turns into dx (Dissipative: trapezoidal work through t,
+  // as the other dissipative terms).
   double filter_work = 0.0, filter_work_half = 0.0, filter_seconds = 0.0;
   for (Slot& slot : slots_) {
     if (!slot.term->filtersUpdate()) continue;
@@ -339,7 +340,8 @@ bool Simulator::advance(State& state, double dt) {
         for (int j = 0; j < 3; ++j) {
           const int k = 3 * i + j;
           if (xn[k] == raw[k]) continue;
-          const double impulse_force = mass[i] * (xn[k] - raw[k]) / dt2;
+          // The force that moves x(t+dt) by dx through the damped update (m/dt^2 + c/2dt) x+ = ...
+          const double impulse_force = (mass[i] / dt2 + damping[i] / (2.0 * dt)) * (xn[k] - raw[k]);
           f[k] += impulse_force;
           filter_work += 0.5 * impulse_force * (xn[k] - xp[k]);
           filter_work_half += 0.5 * impulse_force * (xn[k] - x[k]);

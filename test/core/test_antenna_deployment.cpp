@@ -131,7 +131,7 @@ TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
 // Issue 6: through the contact-rich start (the stowed layers released, the tubes' crease rings
 // collapsing at up to 25 m/s in the first 0.3 ms, the torus and tubes pressurising) no node
 // passes through a triangle. Paper resolution, 0.05 s (2,900 steps). Measured: 0 crossings,
-// 0 fold-overs, 976 filter impulses, 54 impact-zone nodes, energy balance error 2.8 %. (The same
+// 0 fold-overs, 3,298 filter impulses, 296 impact-zone nodes, energy balance error 2.8 %. (The same
 // at refinement 4, 9,578 nodes, over its first 5 ms: 0 crossings, 5,904 impulses, 0.34 %;
 // 143 s of wall time, so it is a documented run, docs/VALIDATION.md, not a unit test.)
 

@@ -5,6 +5,7 @@
 /// impulse booked as dissipation so that the energy balance closes.
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cstdlib>
 #include <memory>
@@ -138,6 +139,60 @@ TEST(CollisionFilter, ImmovableTriangleTakesNoImpulseAndImmovablePairsAreReporte
   const CollisionFilterReport r = stuck.apply(t.x, t.next);
   EXPECT_FALSE(r.resolved);
   EXPECT_EQ(r.first_node, 3);
+}
+
+TEST(CollisionFilter, ASqueezeImpactZonesCannotSolveEndsQuicklyAndSaysSo) {
+  // A free node between a fixed panel and a prescribed (rigid-body) panel driven down past it:
+  // no impulse can help (both triangles immovable) and a zone holding both panels cannot be
+  // rigid. The filter must give up after a few passes, not after num_nodes of them.
+  const int n = 4096;
+  Positions x = Positions::Zero(3, n);
+  x.col(0) << 0, 0, 0;
+  x.col(1) << 0.01, 0, 0;
+  x.col(2) << 0, 0.01, 0;
+  x.col(3) << 0.001, 0.001, 0.002;
+  x.col(4) << 0.009, 0.001, 0.002;
+  x.col(5) << 0.001, 0.009, 0.002;
+  x.col(6) << 0.003, 0.003, 0.001;
+  for (int q = 7; q < n; ++q) x.col(q) << 0.5 + 1e-6 * q, 0.5, 0.5;
+  Triangles triangles(3, 2);
+  triangles << 0, 3, 1, 4, 2, 5;
+  Eigen::VectorXd inverse_mass = Eigen::VectorXd::Ones(n);
+  inverse_mass.head(6).setZero();
+  Positions next = x;
+  for (int q = 3; q < 6; ++q) next(2, q) = 0.00005;
+  CollisionFilter filter(triangles, inverse_mass, 1e-4, 0.01);
+  const CollisionFilterReport r = filter.apply(x, next);
+  EXPECT_FALSE(r.resolved);
+  EXPECT_LT(r.passes, 200);  // was num_nodes + 1 zone passes (4,034 measured)
+}
+
+TEST(CollisionFilter, EveryCallFindsTheCollisionOnAnyThreadCount) {
+  // 8192 nodes run the detection on 2 threads; the crossing node is in the second thread's
+  // range. A per-thread "last node that visited this triangle" stamp kept from the previous call
+  // used to hide the pair on every later call.
+  const int n = 8192;
+  Positions x = Positions::Zero(3, n);
+  x.col(0) << 0, 0, 0;
+  x.col(1) << 1, 0, 0;
+  x.col(2) << 0, 1, 0;
+  for (int q = 3; q < n; ++q) x.col(q) << 5.0 + 1e-4 * q, 5.0, 5.0;
+  x.col(n - 1) << 0.2, 0.2, 0.001;
+  Triangles triangles(3, 1);
+  triangles << 0, 1, 2;
+  const Eigen::VectorXd inverse_mass = Eigen::VectorXd::Ones(n);
+  Positions next = x;
+  next(2, n - 1) = -0.001;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(2);
+  CollisionFilter filter(triangles, inverse_mass, 1e-3, 0.5);
+  for (int call = 0; call < 3; ++call) {
+    Positions y = next;
+    const CollisionFilterReport r = filter.apply(x, y);
+    EXPECT_GE(r.collisions, 1) << "call " << call;
+    EXPECT_GT(y(2, n - 1), 0.0) << "call " << call;
+  }
+  omp_set_num_threads(threads);
 }
 
 TEST(CollisionFilter, ThreeLayersClosingAtOnceEndFreeOfCrossings) {

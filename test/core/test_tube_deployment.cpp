@@ -92,7 +92,7 @@ TEST(TubeDeployment, WholeRunWithoutCrossings) {
   const RunSummary r = runTube(0.6);
   EXPECT_EQ(r.crossings, 0);
   // Fold-overs (a triangle flap folding over its neighbour at the crease as the fold snaps open,
-  // left to the penalty, collision_filter.hpp) stay a handful: measured 5 events (101 with the
+  // left to the penalty, collision_filter.hpp) stay a handful: measured 5-12 events (101 with the
   // impulses' earlier floor of h*/100, 21 crossings in all before the filter).
   EXPECT_LT(r.fold_overs, 200);
   std::printf("fold-overs %lld, max penetration %.3g m\n", r.fold_overs, r.max_penetration_m);

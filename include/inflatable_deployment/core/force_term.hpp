@@ -43,7 +43,7 @@ class ForceTerm {
   virtual bool filtersUpdate() const { return false; }
   /// After the central-difference update and the rigid bodies, before the energy books: may
   /// correct x(t+dt) in `next` (the contact's collision filter; ctx.state.node_position is x(t)).
-  /// The Simulator books the change dx as the impulse force m dx / dt^2 of kind Dissipative.
+  /// The Simulator books the change dx as the impulse force (m/dt^2 + c/2dt) dx of kind Dissipative.
   /// Throws NumericalError to pause the run. Returns true if it changed `next`. Default: nothing.
   virtual bool filterUpdate(StepContext& /*ctx*/, Positions& /*next*/) { return false; }
 };

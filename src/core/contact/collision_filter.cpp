@@ -46,6 +46,18 @@ CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::Vector
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
 }
 
+CollisionFilter::Collision CollisionFilter::makeCollision(const Positions& x, int a, int t) const {
+  Collision c;
+  c.node = a;
+  c.triangle = t;
+  NodeTriangleProximity p;
+  if (nodeTriangleProximity(x.col(a), x.col(triangles_(0, t)), x.col(triangles_(1, t)), x.col(triangles_(2, t)), p)) {
+    c.start_distance = p.signed_distance;
+    c.started_over_face = p.insideFootprint();
+  }
+  return c;
+}
+
 void CollisionFilter::detect(const Positions& x, const Positions& xn, double margin) {
   const int num_triangles = static_cast<int>(triangles_.cols());
   for (int t = 0; t < num_triangles; ++t) {
@@ -73,6 +85,9 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, double mar
       ++growths_;
     }
   }
+  // A stamp unique to this call and node: a stale one from an earlier call can never match.
+  ++epoch_;
+  const long long epoch_base = epoch_ * static_cast<long long>(num_nodes_);
   // One contiguous node range per thread: the lists concatenated in thread order are in node
   // order, for any thread count.
 #pragma omp parallel if (num_nodes_ >= kParallelThreshold)
@@ -88,8 +103,8 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, double mar
         for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
           for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
             hash_.forEachBoxInCell(cell, [&](int t) {
-              if (s.stamp[static_cast<std::size_t>(t)] == a) return;
-              s.stamp[static_cast<std::size_t>(t)] = a;
+              if (s.stamp[static_cast<std::size_t>(t)] == epoch_base + a) return;
+              s.stamp[static_cast<std::size_t>(t)] = epoch_base + a;
               const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
               if (i == a || j == a || k == a) return;
               if ((upper.array() < box_lower_.col(t).array()).any() || (lower.array() > box_upper_.col(t).array()).any()) return;
@@ -103,7 +118,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, double mar
               const double h0 = n0.dot(a0 - x.col(i)), h1 = n1.dot(a1 - xn.col(i));
               if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) return;
               if (!nodeCrossesTriangle(a0, x.col(i), x.col(j), x.col(k), a1, xn.col(i), xn.col(j), xn.col(k), 0.0)) return;
-              s.collisions.push_back({a, t, h0 / n0.norm()});
+              s.collisions.push_back(makeCollision(x, a, t));
             });
     }
   }
@@ -132,7 +147,7 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn) {
     const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
     if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
     if (!nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
-    found_.push_back({a, t, h0 / n0.norm()});
+    found_.push_back(makeCollision(x, a, t));
   }
   if (found_.capacity() != capacity) ++growths_;
 }
@@ -142,7 +157,10 @@ bool CollisionFilter::impulse(const Collision& c, const Positions& /*x*/, Positi
   NodeTriangleProximity p;
   if (!nodeTriangleProximity(xn.col(a), xn.col(i), xn.col(j), xn.col(k), p)) return false;
   const double side = c.start_distance > 0.0 ? 1.0 : -1.0;
-  const double delta = std::max(kMinSeparationM, std::min(std::abs(c.start_distance), thickness_));
+  // Over the face at t: stay at that distance (within h*); a node that came round an edge (its
+  // plane distance at t says nothing of its distance to the triangle) stops at h*.
+  const double delta = c.started_over_face ? std::max(kMinSeparationM, std::min(std::abs(c.start_distance), thickness_))
+                                           : thickness_;
   if (side * p.signed_distance >= delta) return false;  // already put back by an earlier impulse
   double w[3] = {std::max(0.0, p.weight_i), std::max(0.0, p.weight_j), std::max(0.0, p.weight_k)};
   const double sum = w[0] + w[1] + w[2];
@@ -166,14 +184,21 @@ int CollisionFilter::findZone(int n) {
   return n;
 }
 
-int CollisionFilter::zonePass(const Positions& x, Positions& xn) {
+int CollisionFilter::zonePass(const Positions& x, Positions& xn, bool* grew) {
   // Merge the nodes of every pair still colliding into zones.
+  *grew = false;
   for (const Collision& c : found_) {
     const int nodes[4] = {c.node, triangles_(0, c.triangle), triangles_(1, c.triangle), triangles_(2, c.triangle)};
-    for (int n : nodes) in_zone_[static_cast<std::size_t>(n)] = 1;
+    for (int n : nodes) {
+      if (!in_zone_[static_cast<std::size_t>(n)]) *grew = true;
+      in_zone_[static_cast<std::size_t>(n)] = 1;
+    }
     for (int m = 1; m < 4; ++m) {
       const int r0 = findZone(nodes[0]), r1 = findZone(nodes[m]);
-      if (r0 != r1) zone_parent_[static_cast<std::size_t>(std::max(r0, r1))] = std::min(r0, r1);
+      if (r0 != r1) {
+        zone_parent_[static_cast<std::size_t>(std::max(r0, r1))] = std::min(r0, r1);
+        *grew = true;
+      }
     }
   }
   // Rigid translation of each zone: the mass-weighted mean displacement, or that of its first
@@ -229,10 +254,11 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
     for (int pass = 0; pass < kMaxImpulsePasses && !found_.empty(); ++pass) {
       std::fill(dirty_.begin(), dirty_.end(), 0);
       for (const Collision& c : found_) {
-        if (!impulse(c, x, xn)) continue;
-        ++report.collisions;
+        // Dirty even if the impulse could not act (immovable nodes, a degenerate triangle): the
+        // pair is then found again, and the impact zones get it.
         dirty_[static_cast<std::size_t>(c.node)] = 1;
         for (int v = 0; v < 3; ++v) dirty_[static_cast<std::size_t>(triangles_(v, c.triangle))] = 1;
+        if (impulse(c, x, xn)) ++report.collisions;
       }
       testCandidates(x, xn);
       ++report.passes;
@@ -253,13 +279,22 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
       std::fill(in_zone_.begin(), in_zone_.end(), 0);
       zones_ready = true;
     }
-    for (int pass = 0; pass <= num_nodes_ && !found_.empty(); ++pass) {
-      report.zone_nodes = zonePass(x, xn);
+    // Each pass merges zones or adds nodes, or nothing changes any more (a zone holding two
+    // immovable nodes that move differently cannot be made rigid): then give up.
+    bool grew = true;
+    while (!found_.empty() && grew) {
+      report.zone_nodes = zonePass(x, xn, &grew);
       for (int n = 0; n < num_nodes_; ++n) dirty_[static_cast<std::size_t>(n)] = in_zone_[static_cast<std::size_t>(n)];
       testCandidates(x, xn);
       ++report.passes;
     }
     if (!found_.empty()) break;
+  }
+  // The last round's candidate passes are verified by one more full detection.
+  if (found_.empty()) {
+    detect(x, xn, margin);
+    ++report.passes;
+    if (found_.empty()) return report;
   }
   report.resolved = false;
   return report;

@@ -248,7 +248,7 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
       setVolumes((sub + 1) * h);
       w.y = w.y0;
       bool converged = false;
-      for (int it = 0; it < kMaxNewton; ++it) {
+      for (int it = 0; it <= kMaxNewton; ++it) {
         ++iterations;
         rates(w.y, w.f, nullptr);
         w.residual = w.y - w.y0 - h * w.f;
@@ -259,6 +259,7 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
           converged = true;
           break;
         }
+        if (it == kMaxNewton) break;  // the last iterate was checked above
         // Jacobian I - h df/dy by forward differences.
         for (int c = 0; c < n; ++c) {
           const double saved = w.y[c];
@@ -272,17 +273,17 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
         w.lu.compute(w.jacobian);
         w.delta = w.lu.solve(-w.residual);
         // Damped so that no mass or energy falls below a tenth of its value.
+        // (An empty compartment, y = 0, is left to the clamp below.)
         double alpha = 1.0;
         for (int i = 0; i < n; ++i) {
-          if (w.y[i] + w.delta[i] < 0.1 * w.y[i]) alpha = std::min(alpha, 0.9 * w.y[i] / std::max(-w.delta[i], 1e-300));
+          if (w.y[i] > 0.0 && w.y[i] + w.delta[i] < 0.1 * w.y[i]) alpha = std::min(alpha, 0.9 * w.y[i] / std::max(-w.delta[i], 1e-300));
         }
         // Backtracking on the residual (the orifice law's slope is unbounded as the pressures
         // equalise, where a full Newton step overshoots): halve until the scaled residual drops.
         const double before = scaledNorm(w.residual);
         w.f_perturbed = w.y;
         for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
-          w.y = w.f_perturbed + alpha * w.delta;
-          if ((w.y.array() < 0.0).any()) continue;
+          w.y = (w.f_perturbed + alpha * w.delta).cwiseMax(0.0);
           rates(w.y, w.f, nullptr);
           w.residual = w.y - w.y0 - h * w.f;
           if (scaledNorm(w.residual) < before) break;
@@ -292,8 +293,14 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
         ok = false;
         break;
       }
-      // Flows at the converged state, weighted by the sub-step (sum of flow x h = change of mass).
+      // Flows at the converged state, and the state they give exactly (y0 + h f, not the Newton
+      // iterate): sum of flow x h = change of mass, also with valves and vents.
       rates(w.y, w.f, &w.stage_flows[0]);
+      w.y = w.y0 + h * w.f;
+      if ((w.y.array() < 0.0).any()) {
+        ok = false;
+        break;
+      }
       accumulate(sum, w.stage_flows[0], h / dt_s);
       w.y0 = w.y;
     }

@@ -20,10 +20,10 @@
 ///    fold snaps open) took, measured over the tube's 0.6 s, 1.95 million impulses and 236,000
 ///    impact-zone nodes, 4.5 times the wall time, and an energy balance error of 88 %, against
 ///    a few hundred impulses and 3.0 % without them. They are fold-overs, counted apart by
-///    ContactTerm (ContactDiagnostics::fold_overs: 5 on that run) and pushed back by its penalty.
+///    ContactTerm (ContactDiagnostics::fold_overs: 5-12 on that run) and pushed back by its penalty.
 /// 3. Response, in node order (deterministic): the inelastic impulse that brings the node back to
-///    its side of the triangle at distance delta = min(|h(t)|, h*) at the end of the step (see
-///    collision_filter.cpp), by the mass-weighted projection
+///    its side of the triangle at distance delta = min(|h(t)|, h*) if it was over the face at t,
+///    else h* (see collision_filter.cpp), by the mass-weighted projection
 ///        lambda = (side delta - h(t+dt)) / (1/m_A + sum_k w_k^2 / m_k),
 ///        x_A += lambda / m_A n,   x_k -= w_k lambda / m_k n   (w_k clamped to [0, 1], sum 1),
 ///    so that sum m dx = 0: linear momentum is conserved exactly (except through nodes of
@@ -35,9 +35,11 @@
 ///    took 83 % of the step.)
 /// 5. Fallback, rigid impact zones: the nodes of the pairs still colliding are merged into zones
 ///    (union-find, growing with each pass); a zone moves rigidly by the mass-weighted mean of its
-///    displacements (momentum conserved), or by the displacement of its infinite-mass node if it
-///    holds one. A zone translated rigidly from x(t) cannot cross itself; a pass merges zones
-///    that hit each other, so the loop ends (at worst one zone, free of crossings like x(t)).
+///    displacements (momentum conserved), or by the displacement of its first infinite-mass node
+///    if it holds one. A zone translated rigidly from x(t) cannot cross itself; a pass merges
+///    zones that hit each other, so the loop ends (at worst one zone, free of crossings like
+///    x(t)), unless a zone holds immovable nodes that move differently: a pass that neither
+///    merges nor adds nodes ends the loop, unresolved (the Simulator pauses with a diagnostic).
 ///
 /// The Simulator books the change of x(t+dt) as the impulse force m dx / dt^2 of kind Dissipative
 /// (simulator.cpp): an inelastic collision dissipates energy, and the balance accounts for it.
@@ -86,11 +88,12 @@ class CollisionFilter {
     int node = -1;
     int triangle = -1;
     double start_distance = 0.0;  ///< signed h(t) [m]
+    bool started_over_face = false;  ///< the node's projection at t was inside the triangle
   };
   struct ThreadScratch {
     std::vector<Collision> collisions;
     std::vector<std::pair<int, int>> candidates;
-    std::vector<int> stamp;  ///< (num_triangles) last node that visited the triangle
+    std::vector<long long> stamp;  ///< (num_triangles) epoch x num_nodes + the last node that visited it
   };
 
   /// Full detection (hash of the swept boxes inflated by `margin`): collisions into found_, every
@@ -99,7 +102,8 @@ class CollisionFilter {
   /// The candidate pairs with a node marked in dirty_ only (the passes after impulses).
   void testCandidates(const Positions& x, const Positions& x_next);
   bool impulse(const Collision& c, const Positions& x, Positions& x_next) const;
-  int zonePass(const Positions& x, Positions& x_next);
+  int zonePass(const Positions& x, Positions& x_next, bool* grew);
+  Collision makeCollision(const Positions& x, int node, int triangle) const;
   int findZone(int n);
 
   Triangles triangles_;
@@ -119,6 +123,7 @@ class CollisionFilter {
   std::vector<signed char> zone_pinned_;
   std::vector<char> in_zone_;
   long long growths_ = 0;
+  long long epoch_ = 0;              ///< detect() calls so far (stamps)
 };
 
 }  // namespace contact
