@@ -24,8 +24,8 @@ def fmt(v, spec=".4g"):
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else "out/validation"
     runs = sorted(d for d in os.listdir(root) if os.path.exists(os.path.join(root, d, "summary.json")))
-    print("| run | nodes | triangles | dt [s] | steps | wall [s] | included angle [deg] | t(175 deg) [s] | passage opened [s] | P bottom / top [kPa gauge] | tip z final [mm] | crossings | energy balance |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| run | nodes | triangles | dt [s] | steps | wall [s] | included angle [deg] | t(175 deg) [s] | passage opened [s] | P bottom / top [kPa gauge] | tip z final [mm] | crossings | fold-overs | energy balance |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for run in runs:
         d = os.path.join(root, run)
         s = json.load(open(os.path.join(d, "summary.json")))
@@ -42,14 +42,14 @@ def main():
         print(f"| {run} | {s['nodes']} | {s['triangles']} | {s['time_step_s']:.3g} | {s['steps']} | {s['wall_time_s']:.1f} | "
               f"{h['initial_included_angle_deg']:.1f} -> {h['final_included_angle_deg']:.1f} | {fmt(t175)} | {fmt(opened)} | "
               f"{comps[0]['final_gauge_pressure_pa'] / 1e3:.2f} / {comps[1]['final_gauge_pressure_pa'] / 1e3:.2f} | {fmt(tip, '.1f')} | "
-              f"{s['crossings']} | {100 * s['energy_balance_relative_error']:.2f} % |")
+              f"{s['crossings']} | {s.get('fold_overs', 0)} | {100 * s['energy_balance_relative_error']:.2f} % |")
     for run in runs:
         d = os.path.join(root, run)
         s = json.load(open(os.path.join(d, "summary.json")))
         if s["scenario"] != "iae_antenna":
             continue
         print(f"\nantenna ({run}): {s['status']}, {s['simulated_time_s']:.3f} s simulated in {s['wall_time_s']:.1f} s wall, "
-              f"{s['steps']} steps, energy balance {100 * s['energy_balance_relative_error']:.2f} %, crossings {s['crossings']}\n")
+              f"{s['steps']} steps, energy balance {100 * s['energy_balance_relative_error']:.2f} %, crossings {s['crossings']}, fold-overs {s.get('fold_overs', 0)}\n")
         print("| member | measure | design | deployed at [s] |")
         print("|---|---|---|---|")
         for name, m in s["members"].items():
