@@ -65,6 +65,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   body_momentum_next_.setZero(3, nb);
   sum_.reserve(3 * n);
   update_profile_.name = "update";
+  filter_profile_.name = "collision_filter";
 
   // Built-in terms
   if (m.numTriangles() > 0) addSlot(std::make_unique<MembraneTerm>(m));
@@ -102,6 +103,7 @@ ForceTerm* Simulator::findTerm(const std::string& name) {
 std::vector<TermProfile> Simulator::profile() const {
   std::vector<TermProfile> out;
   for (const Slot& slot : slots_) out.push_back(slot.profile);
+  if (x_unfiltered_.size() > 0) out.push_back(filter_profile_);
   out.push_back(update_profile_);
   return out;
 }
@@ -110,6 +112,8 @@ void Simulator::resetProfile() {
   for (Slot& slot : slots_) slot.profile.seconds = 0, slot.profile.calls = 0;
   update_profile_.seconds = 0;
   update_profile_.calls = 0;
+  filter_profile_.seconds = 0;
+  filter_profile_.calls = 0;
 }
 
 void Simulator::reset(State& state) const {
@@ -349,7 +353,10 @@ bool Simulator::advance(State& state, double dt) {
       }
     }
     filter_seconds += secondsSince(start);
-    slot.profile.seconds += secondsSince(start);
+  }
+  if (x_unfiltered_.size() > 0) {
+    filter_profile_.seconds += filter_seconds;
+    ++filter_profile_.calls;
   }
 
   // Energies at t: leapfrog kinetic energy of the free nodes, mass damping work
@@ -456,7 +463,7 @@ bool Simulator::advance(State& state, double dt) {
   state.time_s = t + dt;
   state.time_step_s = dt;
   ++state.steps;
-  update_profile_.seconds += secondsSince(update_start) - filter_seconds;  // the filter counts as its term's
+  update_profile_.seconds += secondsSince(update_start) - filter_seconds;  // the filter has its own entry
   ++update_profile_.calls;
 
   // Finish (volumes for the next gas step)

@@ -81,7 +81,8 @@ class Simulator {
   ForceTerm* findTerm(const std::string& name);
   const Forces& termForce(int i) const { return slots_[i].force; }   ///< last buffer [N] 3 x num_nodes
   double termEnergy(int i) const { return slots_[i].energy; }        ///< last potential [J] (Conservative)
-  /// Accumulated seconds per term in call order, then "update" (sum, integration, books).
+  /// Accumulated seconds per term in call order, then "collision_filter" (if a term filters the
+  /// update, e.g. the contact), then "update" (sum, integration, books).
   std::vector<TermProfile> profile() const;
   void resetProfile();
 
@@ -112,6 +113,7 @@ class Simulator {
   Eigen::Matrix3Xd body_momentum_next_; ///< [N m s]
   ChunkedSum sum_;
   TermProfile update_profile_;
+  TermProfile filter_profile_;          ///< "collision_filter": filterUpdate() of the terms that filter
 };
 
 }  // namespace core
