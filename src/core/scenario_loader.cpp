@@ -311,6 +311,7 @@ Scenario convert(const YAML::Node& root) {
     c.get("damping_ratio", s.contact.damping_ratio);
     c.get("edge_edge", s.contact.edge_edge);
     c.get("collision_filter", s.contact.collision_filter);
+    c.get("impact_zones", s.contact.impact_zones);
     c.finish();
   }
   {

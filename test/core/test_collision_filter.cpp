@@ -161,10 +161,18 @@ TEST(CollisionFilter, ASqueezeImpactZonesCannotSolveEndsQuicklyAndSaysSo) {
   inverse_mass.head(6).setZero();
   Positions next = x;
   for (int q = 3; q < 6; ++q) next(2, q) = 0.00005;
+  Positions unzoned = next;
   CollisionFilter filter(triangles, inverse_mass, 1e-4, 0.01);
   const CollisionFilterReport r = filter.apply(x, next);
   EXPECT_FALSE(r.resolved);
   EXPECT_LT(r.passes, 200);  // was num_nodes + 1 zone passes (4,034 measured)
+  // Without impact zones (contact.impact_zones: false) the pair is left to the penalty: no
+  // pause, reported as unresolved, no node moved rigidly.
+  CollisionFilter no_zones(triangles, inverse_mass, 1e-4, 0.01, false);
+  const CollisionFilterReport q = no_zones.apply(x, unzoned);
+  EXPECT_TRUE(q.resolved);
+  EXPECT_GE(q.unresolved, 1);
+  EXPECT_EQ(q.zone_nodes, 0);
 }
 
 TEST(CollisionFilter, EveryCallFindsTheCollisionOnAnyThreadCount) {

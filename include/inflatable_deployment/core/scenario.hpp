@@ -26,7 +26,7 @@
 /// membrane: {wrinkling: true, slack_residual_factor: 0.001}
 /// hinges: {enabled: true}
 /// damping: {mass_proportional_ratio: 0.02, stiffness_proportional_ratio: 0.0}
-/// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false, collision_filter: true}
+/// contact: {enabled: true, thickness_m: 0, stiffness_n_m: 0, damping_ratio: 0.1, edge_edge: false, collision_filter: true, impact_zones: true}
 /// joints: {closing_time_s: 0}
 /// gravity: {enabled: false, acceleration_m_s2: [0, 0, -9.81]}
 /// integrator: {time_step_s: 0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 0.5, threads: 0}
@@ -202,6 +202,12 @@ struct ContactParams {
   double damping_ratio = 0.0;                ///< contact damping as a fraction of critical [-]
   bool edge_edge = false;                    ///< edge-edge proximity (not in the published method)
   bool collision_filter = true;              ///< continuous collision filter of the update: no node passes through a triangle (collision_filter.hpp; not in the published method)
+  /// The filter's fallback when impulses cannot separate a pair (a node squeezed between two
+  /// layers): rigid impact zones (true; no crossing, but the zone's nodes move together, which
+  /// can hold a crease shut) or none (false; the pair is left to the penalty and may cross).
+  /// Antenna, first 2 s: with zones 0 crossings, 14.4 % energy balance, tube_1 at 5.1 m; without,
+  /// 38 crossings, 10.0 %, tube_1 at 7.2 m (docs/VALIDATION.md 3).
+  bool impact_zones = true;
   void validate(const std::string& key) const;
 };
 

@@ -34,10 +34,11 @@ constexpr double kMinSeparationM = 1e-12;
 }  // namespace
 
 CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::VectorXd& inverse_mass, double thickness_m,
-                                 double cell_size_m)
+                                 double cell_size_m, bool impact_zones)
     : triangles_(triangles),
       inverse_mass_(inverse_mass),
       thickness_(thickness_m),
+      impact_zones_(impact_zones),
       num_nodes_(static_cast<int>(inverse_mass.size())),
       neighbours_(triangles, static_cast<int>(inverse_mass.size())),
       hash_(cell_size_m, static_cast<int>(triangles.cols())) {
@@ -264,6 +265,10 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
       ++report.passes;
     }
     if (found_.empty()) continue;  // verify with a full detection
+    if (!impact_zones_) {
+      report.unresolved = static_cast<int>(found_.size());
+      return report;
+    }
     // Fallback: rigid impact zones, grown until nothing collides (each pass merges zones or adds
     // nodes, so at most num_nodes passes).
     if (!zones_ready) {

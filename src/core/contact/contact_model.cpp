@@ -108,6 +108,7 @@ ContactModel ContactModel::resolve(const ContactParams& params, const Assembly& 
   model.damping_ratio = params.damping_ratio;
   model.edge_edge = params.edge_edge;
   model.collision_filter = params.collision_filter;
+  model.impact_zones = params.impact_zones;
   const Positions& x = assembly.folded;
 
   // Edge statistics of the folded mesh.
@@ -176,7 +177,7 @@ std::string ContactModel::describe() const {
       << (thickness_derived ? "derived" : "given") << "; folded layer spacing " << folded_layer_spacing_m
       << " m, smallest edge " << smallest_edge_m << " m), k = " << stiffness_n_m << " N/m ("
       << (stiffness_derived ? "derived, E t; raised per node to hold the valves' pressure, see contact_model.hpp" : "given") << "), damping ratio " << damping_ratio << ", edge-edge "
-      << (edge_edge ? "on" : "off") << ", collision filter " << (collision_filter ? "on" : "off") << ", cell " << cell_size_m << " m";
+      << (edge_edge ? "on" : "off") << ", collision filter " << (collision_filter ? (impact_zones ? "on" : "on without impact zones") : "off") << ", cell " << cell_size_m << " m";
   return out.str();
 }
 

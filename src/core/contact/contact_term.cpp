@@ -111,7 +111,8 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
       if (!fixed && !body && node_mass_[n] > 0.0) inverse_mass[n] = 1.0 / node_mass_[n];
     }
     filter_ = std::make_unique<CollisionFilter>(triangles_, inverse_mass, parameters_.thickness_m,
-                                                parameters_.cell_size_m > 0.0 ? parameters_.cell_size_m : 1.0);
+                                                parameters_.cell_size_m > 0.0 ? parameters_.cell_size_m : 1.0,
+                                                parameters_.impact_zones);
   }
 }
 

@@ -62,6 +62,7 @@ struct CollisionFilterReport {
   int passes = 0;          ///< detection passes run (1 if nothing collided)
   int zone_nodes = 0;      ///< nodes moved rigidly in impact zones (fallback), 0 normally
   bool resolved = true;    ///< false: pairs still cross after every fallback (the caller pauses)
+  int unresolved = 0;      ///< pairs left crossing without impact zones (impact_zones off)
   int first_node = -1;     ///< lowest node of the first collision, -1 if none
 };
 
@@ -74,7 +75,10 @@ class CollisionFilter {
   /// @param inverse_mass   1 / m per node [1/kg], 0 for nodes that must not move (fixed, rigid body)
   /// @param thickness_m    h* [m] (sets the separation left after an impulse)
   /// @param cell_size_m    hash cell [m] (the contact's)
-  CollisionFilter(const Triangles& triangles, const Eigen::VectorXd& inverse_mass, double thickness_m, double cell_size_m);
+  /// @param impact_zones  the rigid impact-zone fallback (false: pairs the impulses leave are
+  ///                      left to the penalty, reported in CollisionFilterReport::unresolved)
+  CollisionFilter(const Triangles& triangles, const Eigen::VectorXd& inverse_mass, double thickness_m, double cell_size_m,
+                  bool impact_zones = true);
 
   /// Corrects x_next (3 x num_nodes) so that no node passes through a triangle moving linearly
   /// from x to x_next. x must itself be free of crossings.
@@ -109,6 +113,7 @@ class CollisionFilter {
   Triangles triangles_;
   Eigen::VectorXd inverse_mass_;
   double thickness_ = 0.0;
+  bool impact_zones_ = true;
   int num_nodes_ = 0;
   NodeNeighbours neighbours_;
   Eigen::Matrix3Xd box_lower_, box_upper_;

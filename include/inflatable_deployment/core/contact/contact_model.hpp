@@ -100,6 +100,7 @@ struct ContactModel {
   double damping_ratio = 0.0;        ///< fraction of critical [-]
   bool edge_edge = false;            ///< edge-edge proximity on
   bool collision_filter = true;      ///< continuous collision filter of the update (collision_filter.hpp)
+  bool impact_zones = true;          ///< the filter's rigid impact-zone fallback
   double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]
   double cell_size_m = 0.0;          ///< spatial hash cell [m]
   bool thickness_derived = false;    ///< h* came from the default rule
