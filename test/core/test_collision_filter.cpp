@@ -82,6 +82,15 @@ double endHeight(const Scene& s, int node, int triangle) {
   return p.signed_distance;
 }
 
+/// n nodes: the given ones first (columns of `placed`), the rest parked in a row far away from
+/// them at `park`, `spacing` apart (a large mesh for the broad phase, nothing near the scene).
+Positions sceneWithParkedNodes(const Positions& placed, int n, const Vec3& park, double spacing) {
+  Positions x = Positions::Zero(3, n);
+  x.leftCols(placed.cols()) = placed;
+  for (int q = static_cast<int>(placed.cols()); q < n; ++q) x.col(q) = park + Vec3(spacing * q, 0.0, 0.0);
+  return x;
+}
+
 }  // namespace
 
 TEST(CollisionFilter, FastNodeIsPutBackOnItsSideAtHStarWithMomentumConserved) {
@@ -146,15 +155,11 @@ TEST(CollisionFilter, ASqueezeImpactZonesCannotSolveEndsQuicklyAndSaysSo) {
   // no impulse can help (both triangles immovable) and a zone holding both panels cannot be
   // rigid. The filter must give up after a few passes, not after num_nodes of them.
   const int n = 4096;
-  Positions x = Positions::Zero(3, n);
-  x.col(0) << 0, 0, 0;
-  x.col(1) << 0.01, 0, 0;
-  x.col(2) << 0, 0.01, 0;
-  x.col(3) << 0.001, 0.001, 0.002;
-  x.col(4) << 0.009, 0.001, 0.002;
-  x.col(5) << 0.001, 0.009, 0.002;
-  x.col(6) << 0.003, 0.003, 0.001;
-  for (int q = 7; q < n; ++q) x.col(q) << 0.5 + 1e-6 * q, 0.5, 0.5;
+  Positions placed(3, 7);
+  placed << 0, 0.01, 0, 0.001, 0.009, 0.001, 0.003,  // fixed panel 0-2, driven panel 3-5, free node 6
+      0, 0, 0.01, 0.001, 0.001, 0.009, 0.003,
+      0, 0, 0, 0.002, 0.002, 0.002, 0.001;
+  const Positions x = sceneWithParkedNodes(placed, n, Vec3(0.5, 0.5, 0.5), 1e-6);
   Triangles triangles(3, 2);
   triangles << 0, 3, 1, 4, 2, 5;
   Eigen::VectorXd inverse_mass = Eigen::VectorXd::Ones(n);
@@ -180,11 +185,9 @@ TEST(CollisionFilter, EveryCallFindsTheCollisionOnAnyThreadCount) {
   // range. A per-thread "last node that visited this triangle" stamp kept from the previous call
   // used to hide the pair on every later call.
   const int n = 8192;
-  Positions x = Positions::Zero(3, n);
-  x.col(0) << 0, 0, 0;
-  x.col(1) << 1, 0, 0;
-  x.col(2) << 0, 1, 0;
-  for (int q = 3; q < n; ++q) x.col(q) << 5.0 + 1e-4 * q, 5.0, 5.0;
+  Positions placed(3, 3);
+  placed << 0, 1, 0, 0, 0, 1, 0, 0, 0;
+  Positions x = sceneWithParkedNodes(placed, n, Vec3(5.0, 5.0, 5.0), 1e-4);
   x.col(n - 1) << 0.2, 0.2, 0.001;
   Triangles triangles(3, 1);
   triangles << 0, 1, 2;

@@ -232,7 +232,12 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
     return worst;
   };
 
-  for (int splits = 1; splits <= kMaxImplicitSplits; splits *= 2) {
+  // At least as many sub-steps as gas.max_substep_s asks for (a cap on the sub-step, as for RK4).
+  int first_split = 1;
+  if (model.max_substep_s > 0.0) {
+    while (first_split < kMaxImplicitSplits && dt_s / first_split > model.max_substep_s) first_split *= 2;
+  }
+  for (int splits = first_split; splits <= kMaxImplicitSplits; splits *= 2) {
     const double h = dt_s / splits;
     for (size_t j = 0; j < nc; ++j) {
       w.y0[static_cast<int>(j)] = w.mass[j];

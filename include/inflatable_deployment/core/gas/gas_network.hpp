@@ -21,7 +21,8 @@
 ///   y1 = y0 + dt f(y1, V(t + dt), dV/dt),
 /// solved by Newton with the Jacobian I - dt df/dy by finite differences of gasRates() (dense LU,
 /// 2 x compartments unknowns), halving into 2, 4, .. 16 sub-steps if Newton fails or a mass or an
-/// energy would turn negative, and RK4 as the last resort. The flows at y1 move mass and energy
+/// energy would turn negative (starting from the split that gas.max_substep_s asks for, if set),
+/// and RK4 as the last resort. The flows at y1 move mass and energy
 /// from one compartment to the other as in RK4, so mass and energy stay conserved to round-off;
 /// first order in dt, but stable at any dt lambda: the fast modes it damps (the equalisation of a
 /// folded compartment of 1e-4 of its volume, lambda up to 1e7 1/s) are in quasi-equilibrium
