@@ -153,7 +153,7 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn) {
   if (found_.capacity() != capacity) ++growths_;
 }
 
-bool CollisionFilter::impulse(const Collision& c, const Positions& /*x*/, Positions& xn) const {
+bool CollisionFilter::impulse(const Collision& c, Positions& xn) const {
   const int a = c.node, i = triangles_(0, c.triangle), j = triangles_(1, c.triangle), k = triangles_(2, c.triangle);
   NodeTriangleProximity p;
   if (!nodeTriangleProximity(xn.col(a), xn.col(i), xn.col(j), xn.col(k), p)) return false;
@@ -259,7 +259,7 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
         // pair is then found again, and the impact zones get it.
         dirty_[static_cast<std::size_t>(c.node)] = 1;
         for (int v = 0; v < 3; ++v) dirty_[static_cast<std::size_t>(triangles_(v, c.triangle))] = 1;
-        if (impulse(c, x, xn)) ++report.collisions;
+        if (impulse(c, xn)) ++report.collisions;
       }
       testCandidates(x, xn);
       ++report.passes;

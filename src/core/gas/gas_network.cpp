@@ -360,12 +360,15 @@ GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWo
   };
 
   // Stiff step: backward Euler over the whole step (file doc), else RK4 below.
+  // The rate at the start of the step decides, and is the first RK4 sub-step's too (a failed
+  // backward Euler leaves m, U as they were).
   bool done = false;
+  double start_rate = -1.0;
   if (model.implicit_above_substeps > 0) {
     setVolumes(0.0);
-    const double lambda = fastestRate(model, state, m.data(), u.data(), volume.data(), rate.data());
-    report.fastest_rate_1_s = lambda;
-    if (dt_s * lambda / model.substep_stiffness_factor > static_cast<double>(model.implicit_above_substeps)) {
+    start_rate = fastestRate(model, state, m.data(), u.data(), volume.data(), rate.data());
+    report.fastest_rate_1_s = start_rate;
+    if (dt_s * start_rate / model.substep_stiffness_factor > static_cast<double>(model.implicit_above_substeps)) {
       done = backwardEulerStep(model, state, dt_s, w, setVolumes, report);
     }
   }
@@ -379,7 +382,8 @@ GasStepReport advanceGas(const GasModel& model, State& state, double dt_s, GasWo
   while (s < dt_s) {
     // Sub-step size from the stiffness estimate at the start of the sub-step.
     setVolumes(s);
-    const double lambda = fastestRate(model, state, m.data(), u.data(), volume.data(), rate.data());
+    const double lambda = s == 0.0 && start_rate >= 0.0 ? start_rate
+                                                        : fastestRate(model, state, m.data(), u.data(), volume.data(), rate.data());
     report.fastest_rate_1_s = std::max(report.fastest_rate_1_s, lambda);
     double h = dt_s - s;
     if (lambda > 0.0) h = std::min(h, model.substep_stiffness_factor / lambda);

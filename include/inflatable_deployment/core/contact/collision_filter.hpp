@@ -105,7 +105,7 @@ class CollisionFilter {
   void detect(const Positions& x, const Positions& x_next, double margin);
   /// The candidate pairs with a node marked in dirty_ only (the passes after impulses).
   void testCandidates(const Positions& x, const Positions& x_next);
-  bool impulse(const Collision& c, const Positions& x, Positions& x_next) const;
+  bool impulse(const Collision& c, Positions& x_next) const;
   int zonePass(const Positions& x, Positions& x_next, bool* grew);
   Collision makeCollision(const Positions& x, int node, int triangle) const;
   int findZone(int n);
