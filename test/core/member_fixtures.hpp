@@ -25,16 +25,24 @@ inline Scenario singleMemberScenario(const MemberParams& m, const std::string& n
   return s;
 }
 
+/// What every member sets: name, type, material and its mesh (rings x nodes per ring, refinement).
+inline MemberParams member(const std::string& name, MemberType type, const std::string& material, int rings,
+                           int nodes_per_ring, int refinement) {
+  MemberParams m;
+  m.name = name;
+  m.type = type;
+  m.material = material;
+  m.rings = rings;
+  m.nodes_per_ring = nodes_per_ring;
+  m.refinement = refinement;
+  return m;
+}
+
 /// The validation tube: R1 = 12 mm, L = 200 mm, 21 x 12, folded in half at 40 deg.
 inline MemberParams validationTube(double arc_radius = 0.0) {
-  MemberParams t;
-  t.name = "tube";
-  t.type = MemberType::Tube;
-  t.material = "film";
+  MemberParams t = member("tube", MemberType::Tube, "film", 21, 12, 1);
   t.length_m = 0.2;
   t.section_radius_m = 0.012;
-  t.rings = 21;
-  t.nodes_per_ring = 12;
   t.fold.pattern = FoldPattern::FoldInHalf;
   t.fold.segments = 2;
   t.fold.included_angle_deg = 40.0;
@@ -44,15 +52,9 @@ inline MemberParams validationTube(double arc_radius = 0.0) {
 
 /// Antenna tube i (1-3): 8.0498 m x 0.06 m, 5 x 6, Z-folded in 4 (R2 = 0.24 m).
 inline MemberParams antennaTube(int i, int refinement, const std::string& material) {
-  MemberParams t;
-  t.name = "tube_" + std::to_string(i);
-  t.type = MemberType::Tube;
-  t.material = material;
+  MemberParams t = member("tube_" + std::to_string(i), MemberType::Tube, material, 5, 6, refinement);
   t.length_m = 8.0498;
   t.section_radius_m = 0.06;
-  t.rings = 5;
-  t.nodes_per_ring = 6;
-  t.refinement = refinement;
   t.fold.pattern = FoldPattern::ZFold;
   t.fold.segments = 4;
   t.fold.flattened_arc_radius_m = 0.24;
@@ -61,15 +63,9 @@ inline MemberParams antennaTube(int i, int refinement, const std::string& materi
 
 /// Antenna torus: axis radius 3.625 m, section 0.125 m, 24 x 6, zigzag of 24 sides to 1.8 m.
 inline MemberParams antennaTorus(int refinement, const std::string& material) {
-  MemberParams m;
-  m.name = "torus";
-  m.type = MemberType::Torus;
-  m.material = material;
+  MemberParams m = member("torus", MemberType::Torus, material, 24, 6, refinement);
   m.axis_radius_m = 3.625;
   m.section_radius_m = 0.125;
-  m.rings = 24;
-  m.nodes_per_ring = 6;
-  m.refinement = refinement;
   m.fold.pattern = FoldPattern::Zigzag;
   m.fold.sides = 24;
   m.fold.folded_axis_radius_m = 1.8;
@@ -80,15 +76,9 @@ inline MemberParams antennaTorus(int refinement, const std::string& material) {
 /// Antenna lens: D = 6 m, f = 7.5 m, 8 x 24 per surface, folded to ratio 0.5, 24 sides,
 /// canopy 1 mm under the reflector.
 inline MemberParams antennaLens(int refinement, const std::string& material) {
-  MemberParams m;
-  m.name = "lens";
-  m.type = MemberType::Lens;
-  m.material = material;
+  MemberParams m = member("lens", MemberType::Lens, material, 8, 24, refinement);
   m.aperture_m = 6.0;
   m.focal_length_m = 7.5;
-  m.rings = 8;
-  m.nodes_per_ring = 24;
-  m.refinement = refinement;
   m.fold.pattern = FoldPattern::LensFold;
   m.fold.fold_ratio = 0.5;
   m.fold.sides = 24;

@@ -25,11 +25,17 @@ using contact_test::makeModel;
 
 namespace {
 
-/// One triangle (member "sheet") and one free node (member "probe", no triangles).
-Assembly nodeAndTriangle(const Vec3& node) {
-  Assembly a = emptyAssembly();
+/// The triangle (0,0,0) (1,0,0) (0,1,0), columns = vertices.
+Positions unitTriangle() {
   Positions tri(3, 3);
   tri << 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;
+  return tri;
+}
+
+/// One triangle `tri` (member "sheet", default the unit triangle) and one free node (member
+/// "probe", no triangles).
+Assembly nodeAndTriangle(const Vec3& node, const Positions& tri = unitTriangle()) {
+  Assembly a = emptyAssembly();
   Triangles t(3, 1);
   t << 0, 1, 2;
   addMember(a, "sheet", tri, t);
@@ -121,15 +127,9 @@ TEST(ContactForce, PenaltyPushesToTheSideTheNodeIsOnAndConservesMomentum) {
 
 TEST(ContactForce, ForcesAreMinusTheFiniteDifferenceGradientOfTheEnergy) {
   // A tilted, scaled triangle and a node inside its footprint; also two crossing edges.
-  Assembly a = emptyAssembly();
   Positions tri(3, 3);
   tri << 0.1, 1.2, 0.3, -0.05, 0.1, 0.9, 0.02, 0.15, -0.1;
-  Triangles t(3, 1);
-  t << 0, 1, 2;
-  addMember(a, "sheet", tri, t);
-  Positions probe(3, 1);
-  probe << 0.5, 0.3, 0.4;
-  addMember(a, "probe", probe, Triangles(3, 0));
+  const Assembly a = nodeAndTriangle(Vec3(0.5, 0.3, 0.4), tri);
   const Model model = makeModel(a, 1.0);
   ContactTerm term(model, givenParameters(a, 0.2, 500.0));
   Positions x = a.folded;
@@ -511,15 +511,7 @@ TEST(ContactForce, FootprintRampIsContinuousAndItsNodeForceIsTheGradient) {
   // (0,0,0) (1,0,0) (0,1,0): the potential fades from 1/2 k pen^2 to 0 over the tolerance
   // band, continuously, and the force on the node is minus the gradient of that potential in all
   // three directions (the lateral part included).
-  Assembly a = emptyAssembly();
-  Positions tri(3, 3);
-  tri << 0, 1, 0, 0, 0, 1, 0, 0, 0;
-  Triangles t(3, 1);
-  t << 0, 1, 2;
-  addMember(a, "sheet", tri, t);
-  Positions probe(3, 1);
-  probe << 0.3, 0.3, 0.5;
-  addMember(a, "probe", probe, Triangles(3, 0));
+  const Assembly a = nodeAndTriangle(Vec3(0.3, 0.3, 0.5));
   const Model model = makeModel(a, 1.0);
   ContactTerm term(model, givenParameters(a, 0.2, 500.0));
   const double tol = ContactModel::kFootprintTolerance, h = 0.05, full = 0.5 * 500.0 * 0.15 * 0.15;
