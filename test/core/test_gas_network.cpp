@@ -224,6 +224,59 @@ TEST(GasNetwork, VeryStiffStepsTakeBackwardEulerConservativelyAndMatchRK4) {
               rk4_most, be_most, be_implicit, worst_late, be[0], rk4[0]);
 }
 
+// A ring of 24 stiff tanks, like the folded torus's compartments: the backward-Euler Jacobian
+// comes from one perturbed evaluation per colour and variable (a distance-2 colouring: 3 colours
+// on a ring of 24, so 6 evaluations instead of 48) and is reused while Newton contracts with it.
+// Against RK4 on the same steps: mass and energy conserved to round-off, the same pressures to
+// 1e-6 once the first-order transient has passed, and the closed-form equilibrium (passages of
+// 1e-4 m^2 between 5e-8 m^3 tanks, 1.7e-5 s steps: RK4 needs tens of sub-steps per step).
+TEST(GasNetwork, ColouredJacobianOnARingMatchesRK4) {
+  constexpr int kTanks = 24;
+  auto run = [](int implicit_above, int* implicit, int* newton, std::vector<double>* history) {
+    GasModel model = rigidNetwork(kTanks);
+    for (int j = 0; j < kTanks; ++j) {
+      GasPassage passage = link(1e-4, true);
+      passage.from = j;
+      passage.to = (j + 1) % kTanks;
+      model.passages.push_back(passage);
+    }
+    model.implicit_above_substeps = implicit_above;
+    State state = initialState(model);
+    for (int j = 0; j < kTanks; ++j) fill(model, state, j, 5e-8, j == 0 ? 2e4 : 2e2 + 10.0 * j, 300.0);
+    const double mass0 = sum(state.compartment_gas_mass);
+    const double energy0 = sum(state.compartment_internal_energy);
+    GasWorkspace workspace;
+    *implicit = 0;
+    *newton = 0;
+    for (int step = 0; step < 400; ++step) {
+      updatePassages(model, Positions(3, 0), step * 1.7e-5, state);
+      const GasStepReport report = advanceGas(model, state, 1.7e-5, workspace);
+      *implicit += report.implicit_substeps;
+      *newton += report.newton_iterations;
+      history->push_back(state.compartment_pressure[12]);  // across the ring from the full tank
+    }
+    // Round-off of 400 steps of 24 tanks' flows (RK4: up to ~100 sub-steps each): 1e-11.
+    EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, 1e-11 * mass0);
+    EXPECT_NEAR(sum(state.compartment_internal_energy), energy0, 1e-11 * energy0);
+    if (implicit_above > 0) {
+      EXPECT_EQ(workspace.num_colors, 3);
+    }
+    const double expected = (1.4 - 1.0) * energy0 / (kTanks * 5e-8);
+    for (int j = 0; j < kTanks; ++j) EXPECT_NEAR(state.compartment_pressure[j], expected, 1e-5 * expected) << "tank " << j;
+  };
+  int rk4_implicit = 0, rk4_newton = 0, be_implicit = 0, be_newton = 0;
+  std::vector<double> rk4, be;
+  run(0, &rk4_implicit, &rk4_newton, &rk4);
+  run(16, &be_implicit, &be_newton, &be);
+  EXPECT_EQ(rk4_implicit, 0);
+  EXPECT_GT(be_implicit, 0);
+  double worst_late = 0.0;
+  for (size_t i = 40; i < rk4.size(); ++i) worst_late = std::max(worst_late, std::abs(be[i] - rk4[i]) / rk4[i]);
+  EXPECT_LT(worst_late, 1e-6);
+  std::printf("[ figures  ] ring of 24 stiff tanks: %d backward-Euler steps, %d Newton iterations; after 40 steps "
+              "|P_BE / P_RK4 - 1| <= %.2e\n", be_implicit, be_newton, worst_late);
+}
+
 TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
   GasModel model = rigidNetwork(2);
   model.passages.push_back(link(1e-5, true));

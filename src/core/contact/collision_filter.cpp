@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
 
@@ -41,9 +42,9 @@ CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::Vector
       impact_zones_(impact_zones),
       num_nodes_(static_cast<int>(inverse_mass.size())),
       neighbours_(triangles, static_cast<int>(inverse_mass.size())),
-      hash_(cell_size_m, static_cast<int>(triangles.cols())) {
-  box_lower_.resize(3, triangles_.cols());
-  box_upper_.resize(3, triangles_.cols());
+      own_list_(triangles, neighbours_, static_cast<int>(inverse_mass.size()), 0.0, 0.0, cell_size_m, 0.5 * cell_size_m) {
+  normal_start_.resize(3, triangles_.cols());
+  normal_end_.resize(3, triangles_.cols());
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
 }
 
@@ -59,36 +60,21 @@ CollisionFilter::Collision CollisionFilter::makeCollision(const Positions& x, in
   return c;
 }
 
-void CollisionFilter::detect(const Positions& x, const Positions& xn, double margin) {
+void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityList& list) {
+  // Valid for x and the current x_next (impulses may have moved nodes since the last call).
+  list.ensure(x, &xn, 0.0);
   const int num_triangles = static_cast<int>(triangles_.cols());
   for (int t = 0; t < num_triangles; ++t) {
-    Vec3 lower = x.col(triangles_(0, t)).cwiseMin(xn.col(triangles_(0, t)));
-    Vec3 upper = x.col(triangles_(0, t)).cwiseMax(xn.col(triangles_(0, t)));
-    for (int v = 1; v < 3; ++v) {
-      lower = lower.cwiseMin(x.col(triangles_(v, t))).cwiseMin(xn.col(triangles_(v, t)));
-      upper = upper.cwiseMax(x.col(triangles_(v, t))).cwiseMax(xn.col(triangles_(v, t)));
-    }
-    box_lower_.col(t) = lower.array() - (kBoxSlack + margin);
-    box_upper_.col(t) = upper.array() + (kBoxSlack + margin);
+    const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+    normal_start_.col(t) = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
+    normal_end_.col(t) = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
   }
-  hash_.build(box_lower_, box_upper_, num_triangles);
-
   const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
   if (scratch_.size() < threads) {
     scratch_.resize(threads);
     ++growths_;
   }
-  for (ThreadScratch& s : scratch_) {
-    s.collisions.clear();
-    s.candidates.clear();
-    if (s.stamp.size() != static_cast<std::size_t>(num_triangles)) {
-      s.stamp.assign(static_cast<std::size_t>(num_triangles), -1);
-      ++growths_;
-    }
-  }
-  // A stamp unique to this call and node: a stale one from an earlier call can never match.
-  ++epoch_;
-  const long long epoch_base = epoch_ * static_cast<long long>(num_nodes_);
+  for (ThreadScratch& s : scratch_) s.collisions.clear();
   // One contiguous node range per thread: the lists concatenated in thread order are in node
   // order, for any thread count.
 #pragma omp parallel if (num_nodes_ >= kParallelThreshold)
@@ -97,58 +83,45 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, double mar
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 a0 = x.col(a), a1 = xn.col(a);
-      const Vec3 lower = a0.cwiseMin(a1).array() - margin, upper = a0.cwiseMax(a1).array() + margin;
-      Eigen::Vector3i lo, hi, cell;
-      if (!hash_.cellRange(lower, upper, lo, hi)) continue;
-      for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
-        for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
-          for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
-            hash_.forEachBoxInCell(cell, [&](int t) {
-              if (s.stamp[static_cast<std::size_t>(t)] == epoch_base + a) return;
-              s.stamp[static_cast<std::size_t>(t)] = epoch_base + a;
-              const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-              if (i == a || j == a || k == a) return;
-              if ((upper.array() < box_lower_.col(t).array()).any() || (lower.array() > box_upper_.col(t).array()).any()) return;
-              // Across one edge of the node's own triangles: a fold-over, left to the penalty
-              // (counted by ContactTerm), see collision_filter.hpp.
-              if (neighbours_.acrossOneEdge(a, i, j, k)) return;
-              s.candidates.push_back({a, t});
-              // Side at both ends (each with its own normal): no change of side, no crossing.
-              const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
-              const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
-              const double h0 = n0.dot(a0 - x.col(i)), h1 = n1.dot(a1 - xn.col(i));
-              if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) return;
-              if (!nodeCrossesTriangle(a0, x.col(i), x.col(j), x.col(k), a1, xn.col(i), xn.col(j), xn.col(k), 0.0)) return;
-              s.collisions.push_back(makeCollision(x, a, t));
-            });
+      for (int e = list.begin(a); e < list.end(a); ++e) {
+        // Across one edge of the node's own triangles: a fold-over, left to the penalty
+        // (counted by ContactTerm), see collision_filter.hpp.
+        if (list.acrossOneEdge(e)) continue;
+        const int t = list.triangle(e);
+        const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+        // Side at both ends (each with its own normal): no change of side, no crossing.
+        const double h0 = normal_start_.col(t).dot(a0 - x.col(i)), h1 = normal_end_.col(t).dot(a1 - xn.col(i));
+        if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
+        if (!nodeCrossesTriangle(a0, x.col(i), x.col(j), x.col(k), a1, xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
+        s.collisions.push_back(makeCollision(x, a, t));
+      }
     }
   }
-  found_.clear();
-  candidates_.clear();
-  const std::size_t capacity = found_.capacity(), candidate_capacity = candidates_.capacity();
-  for (const ThreadScratch& s : scratch_) {
-    found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());
-    candidates_.insert(candidates_.end(), s.candidates.begin(), s.candidates.end());
-  }
-  if (found_.capacity() != capacity || candidates_.capacity() != candidate_capacity) ++growths_;
-}
-
-void CollisionFilter::testCandidates(const Positions& x, const Positions& xn) {
   found_.clear();
   const std::size_t capacity = found_.capacity();
-  for (const std::pair<int, int>& pair : candidates_) {
-    const int a = pair.first, t = pair.second;
-    const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-    if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||
-          dirty_[static_cast<std::size_t>(k)])) {
-      continue;
+  for (const ThreadScratch& s : scratch_) found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());
+  if (found_.capacity() != capacity) ++growths_;
+}
+
+void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, const ProximityList& list) {
+  found_.clear();
+  const std::size_t capacity = found_.capacity();
+  for (int a = 0; a < num_nodes_; ++a) {
+    for (int e = list.begin(a); e < list.end(a); ++e) {
+      if (list.acrossOneEdge(e)) continue;
+      const int t = list.triangle(e);
+      const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+      if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||
+            dirty_[static_cast<std::size_t>(k)])) {
+        continue;
+      }
+      const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
+      const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
+      const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
+      if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
+      if (!nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
+      found_.push_back(makeCollision(x, a, t));
     }
-    const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
-    const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
-    const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
-    if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
-    if (!nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
-    found_.push_back(makeCollision(x, a, t));
   }
   if (found_.capacity() != capacity) ++growths_;
 }
@@ -232,22 +205,19 @@ int CollisionFilter::zonePass(const Positions& x, Positions& xn, bool* grew) {
   return moved;
 }
 
-CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) {
+CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) { return apply(x, xn, own_list_); }
+
+CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn, ProximityList& list) {
+  if (list.numNodes() != num_nodes_) throw std::logic_error("CollisionFilter: the proximity list has another node count");
   CollisionFilterReport report;
   if (triangles_.cols() == 0 || num_nodes_ == 0) return report;
   if (dirty_.size() != static_cast<std::size_t>(num_nodes_)) {
     dirty_.assign(static_cast<std::size_t>(num_nodes_), 0);
     ++growths_;
   }
-  // Candidate margin: an impulse moves a node by at most about its own displacement plus h*, so
-  // pairs farther apart than that (twice, for safety) cannot meet in the later passes; a full
-  // detection at the end verifies it anyway.
-  double largest = 0.0;
-  for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, (xn.col(n) - x.col(n)).squaredNorm());
-  const double margin = 2.0 * (std::sqrt(largest) + thickness_);
   bool zones_ready = false;
   for (int round = 0; round < kMaxRounds; ++round) {
-    detect(x, xn, margin);
+    detect(x, xn, list);
     ++report.passes;
     if (found_.empty()) return report;
     if (report.first_node < 0) report.first_node = found_.front().node;
@@ -261,7 +231,7 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
         for (int v = 0; v < 3; ++v) dirty_[static_cast<std::size_t>(triangles_(v, c.triangle))] = 1;
         if (impulse(c, xn)) ++report.collisions;
       }
-      testCandidates(x, xn);
+      testCandidates(x, xn, list);
       ++report.passes;
     }
     if (found_.empty()) continue;  // verify with a full detection
@@ -290,14 +260,14 @@ CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) 
     while (!found_.empty() && grew) {
       report.zone_nodes = zonePass(x, xn, &grew);
       for (int n = 0; n < num_nodes_; ++n) dirty_[static_cast<std::size_t>(n)] = in_zone_[static_cast<std::size_t>(n)];
-      testCandidates(x, xn);
+      testCandidates(x, xn, list);
       ++report.passes;
     }
     if (!found_.empty()) break;
   }
   // The last round's candidate passes are verified by one more full detection.
   if (found_.empty()) {
-    detect(x, xn, margin);
+    detect(x, xn, list);
     ++report.passes;
     if (found_.empty()) return report;
   }

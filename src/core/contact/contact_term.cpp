@@ -70,7 +70,9 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
       triangles_(model.assembly.triangles),
       num_nodes_(model.numNodes()),
       neighbours_(model.assembly.triangles, model.numNodes()),
-      triangle_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, model.assembly.numTriangles()),
+      list_(model.assembly.triangles, neighbours_, model.numNodes(), parameters.memory_band_m, kMemoryFootprintTolerance,
+            parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0,
+            0.5 * (parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0)),
       edge_hash_(parameters.cell_size_m > 0.0 ? parameters.cell_size_m : 1.0, 0) {
   // Start-up check: the folded configuration must be free of contact within h*.
   if (parameters_.enabled) checkConfigurationFreeOfContact(parameters_, model.assembly);
@@ -118,7 +120,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
 
 bool ContactTerm::filterUpdate(StepContext& ctx, Positions& next) {
   if (!filter_) return false;
-  const CollisionFilterReport report = filter_->apply(ctx.state.node_position, next);
+  const CollisionFilterReport report = filter_->apply(ctx.state.node_position, next, list_);
   ContactDiagnostics& d = ctx.state.contact;
   d.collisions = report.collisions;
   d.zone_nodes = report.zone_nodes;
@@ -135,10 +137,11 @@ bool ContactTerm::filterUpdate(StepContext& ctx, Positions& next) {
 void ContactTerm::forget() {
   std::fill(memory_begin_.begin(), memory_begin_.end(), 0);
   have_previous_ = false;
+  list_.invalidate();
 }
 
 long long ContactTerm::bufferGrowths() const {
-  return growths_ + triangle_hash_.numGrowths() + edge_hash_.numGrowths() + (filter_ ? filter_->bufferGrowths() : 0);
+  return growths_ + list_.bufferGrowths() + edge_hash_.numGrowths() + (filter_ ? filter_->bufferGrowths() : 0);
 }
 
 void ContactTerm::applyTimeStep(double dt) {
@@ -171,7 +174,13 @@ void ContactTerm::updateBoxes(const Positions& x) {
     const Vec3 area_normal = (b - a).cross(c - a);
     triangle_normal_.col(t) = area_normal / area_normal.norm();
   }
-  triangle_hash_.build(box_lower_, box_upper_, num_triangles);
+  // The fastest node's last step sets the skin if the list must be rebuilt.
+  double step = 0.0;
+  if (have_previous_) {
+    for (int n = 0; n < num_nodes_; ++n) step = std::max(step, (x.col(n) - previous_positions_.col(n)).squaredNorm());
+    step = std::sqrt(step);
+  }
+  list_.ensure(x, nullptr, step);
 }
 
 void ContactTerm::nodeTrianglePass(const Positions& x) {
@@ -199,9 +208,9 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
       const std::size_t first_record = s.records.size();
       int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
       const int memory_end = memory_begin_[static_cast<std::size_t>(a) + 1];
-      triangle_hash_.forEachBoxAt(x_a, [&](int t) {
+      for (int e = list_.begin(a); e < list_.end(a); ++e) [&] {
+        const int t = list_.triangle(e);
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-        if (i == a || j == a || k == a) return;
         // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
         // outside the inflated box; then the full narrow phase.
         if (!(std::abs(triangle_normal_.col(t).dot(x_a - x.col(i))) < band)) return;
@@ -210,7 +219,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
         const double distance = std::abs(p.signed_distance);
         if (distance >= band || !p.insideFootprint(kMemoryFootprintTolerance)) return;
-        // Side of the plane; exactly on it, the remembered side. Both the hash cell and the
+        // Side of the plane; exactly on it, the remembered side. Both the proximity list and the
         // memory list run in increasing triangle order: one forward cursor finds the entry.
         while (memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] < t) ++memory_cursor;
         const int previous = memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] == t
@@ -229,7 +238,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
                      nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
                                          previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
             inverted = true;
-            if (neighbours_.acrossOneEdge(a, i, j, k)) {
+            if (list_.acrossOneEdge(e)) {
               folded_over = true;
             } else {
               crossed = true;
@@ -287,7 +296,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         r.stiffness_n_m = stiffness;
         r.mass_kg = node_mass_[a];
         s.records.push_back(r);
-      });
+      }();
       // A projection near a shared edge or vertex is seen by every triangle around it: keep the
       // one it is deepest inside (ties: lowest triangle index) of each such group. Insertion
       // sort of the node's few records, then compaction (shrinking never allocates).

@@ -198,6 +198,39 @@ void accumulate(GasFlows& sum, const GasFlows& flows, double weight) {
   add(sum.compartment_out, flows.compartment_out);
 }
 
+/// Greedy distance-2 colouring of the compartments, passages as edges (gas rates of a
+/// compartment depend on its own state and its passage neighbours' only).
+void colourCompartments(const GasModel& model, GasWorkspace& w) {
+  const size_t nc = model.compartments.size();
+  w.neighbours.assign(nc, {});
+  for (const GasPassage& passage : model.passages) {
+    const int a = passage.from, b = passage.to;
+    if (a == b) continue;
+    auto add = [&](int from, int to) {
+      std::vector<int>& list = w.neighbours[static_cast<size_t>(from)];
+      if (std::find(list.begin(), list.end(), to) == list.end()) list.push_back(to);
+    };
+    add(a, b);
+    add(b, a);
+  }
+  w.color.assign(nc, -1);
+  w.num_colors = 0;
+  std::vector<char> taken;
+  for (size_t j = 0; j < nc; ++j) {
+    taken.assign(static_cast<size_t>(w.num_colors) + 1, 0);
+    for (int i : w.neighbours[j]) {
+      if (w.color[static_cast<size_t>(i)] >= 0) taken[static_cast<size_t>(w.color[static_cast<size_t>(i)])] = 1;
+      for (int k : w.neighbours[static_cast<size_t>(i)]) {
+        if (k != static_cast<int>(j) && w.color[static_cast<size_t>(k)] >= 0) taken[static_cast<size_t>(w.color[static_cast<size_t>(k)])] = 1;
+      }
+    }
+    int c = 0;
+    while (taken[static_cast<size_t>(c)]) ++c;
+    w.color[j] = c;
+    w.num_colors = std::max(w.num_colors, c + 1);
+  }
+}
+
 /// Backward Euler over [0, dt] in 1, 2, 4, .. kMaxImplicitSplits sub-steps (gas_network.hpp);
 /// on success writes m, U into w.mass / w.energy and the step-averaged flows into w.step_flows
 /// and returns true; on failure leaves them as they were and returns false.
@@ -207,12 +240,15 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
   constexpr int kMaxImplicitSplits = 16;
   constexpr int kMaxNewton = 40;
   constexpr double kTolerance = 1e-10;
+  constexpr double kChordContraction = 0.25;
   const size_t nc = model.compartments.size();
   const int n = static_cast<int>(2 * nc);
   if (w.y0.size() != n) {
     for (Eigen::VectorXd* v : {&w.y0, &w.y, &w.f, &w.f_perturbed, &w.residual, &w.delta}) v->resize(n);
     w.jacobian.resize(n, n);
     w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+    w.jacobian_h = 0.0;
+    colourCompartments(model, w);
   }
   // y = (m_0 .. m_nc-1, U_0 .. U_nc-1); rates f(y) at the sub-step's end volumes.
   auto rates = [&](const Eigen::VectorXd& y, Eigen::VectorXd& out, GasFlows* flows) {
@@ -231,6 +267,42 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
     for (int i = 0; i < n; ++i) worst = std::max(worst, std::abs(r[i]) / (std::abs(w.y0[i]) + scaleOf(i)));
     return worst;
   };
+
+  // I - h df/dy at w.y into w.jacobian and its LU, by forward differences over the distance-2
+  // colouring: the compartments of one colour share no neighbour, so one perturbed evaluation per
+  // colour and variable gives each of their columns (rows: the compartment and its neighbours).
+  auto formJacobian = [&](double h) {
+    w.jacobian.setZero();
+    for (int color = 0; color < w.num_colors; ++color) {
+      for (int variable = 0; variable < 2; ++variable) {
+        w.delta = w.y;
+        for (size_t j = 0; j < nc; ++j) {
+          if (w.color[j] != color) continue;
+          const int c = variable * static_cast<int>(nc) + static_cast<int>(j);
+          w.delta[c] += 1e-7 * (std::abs(w.y[c]) + scaleOf(c));
+        }
+        rates(w.delta, w.f_perturbed, nullptr);
+        for (size_t j = 0; j < nc; ++j) {
+          if (w.color[j] != color) continue;
+          const int c = variable * static_cast<int>(nc) + static_cast<int>(j);
+          const double step = w.delta[c] - w.y[c];
+          auto fill = [&](size_t i) {
+            for (int row : {static_cast<int>(i), static_cast<int>(nc + i)}) {
+              w.jacobian(row, c) = -h * (w.f_perturbed[row] - w.f[row]) / step;
+            }
+          };
+          fill(j);
+          for (int i : w.neighbours[j]) fill(static_cast<size_t>(i));
+        }
+      }
+    }
+    w.jacobian.diagonal().array() += 1.0;
+    w.lu.compute(w.jacobian);
+    w.jacobian_h = h;
+  };
+  // The last step's Jacobian serves while it contracts (same sub-step h): volumes and passage
+  // openings change little from one structural step to the next.
+  bool refresh = false;
 
   // At least as many sub-steps as gas.max_substep_s asks for (a cap on the sub-step, as for RK4).
   int first_split = 1;
@@ -265,17 +337,12 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
           break;
         }
         if (it == kMaxNewton) break;  // the last iterate was checked above
-        // Jacobian I - h df/dy by forward differences.
-        for (int c = 0; c < n; ++c) {
-          const double saved = w.y[c];
-          const double step = 1e-7 * (std::abs(saved) + scaleOf(c));
-          w.y[c] = saved + step;
-          rates(w.y, w.f_perturbed, nullptr);
-          w.y[c] = saved;
-          w.jacobian.col(c) = -h * (w.f_perturbed - w.f) / step;
-          w.jacobian(c, c) += 1.0;
+        // Jacobian I - h df/dy by forward differences, one rate evaluation per colour and
+        // variable (file doc); kept while Newton converges fast with it (a chord method).
+        if (refresh || w.jacobian_h != h) {
+          formJacobian(h);
+          refresh = false;
         }
-        w.lu.compute(w.jacobian);
         w.delta = w.lu.solve(-w.residual);
         // Damped so that no mass or energy falls below a tenth of its value.
         // (An empty compartment, y = 0, is left to the clamp below.)
@@ -287,12 +354,16 @@ bool backwardEulerStep(const GasModel& model, const State& state, double dt_s, G
         // equalise, where a full Newton step overshoots): halve until the scaled residual drops.
         const double before = scaledNorm(w.residual);
         w.f_perturbed = w.y;
+        double after = before;
         for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
           w.y = (w.f_perturbed + alpha * w.delta).cwiseMax(0.0);
           rates(w.y, w.f, nullptr);
           w.residual = w.y - w.y0 - h * w.f;
-          if (scaledNorm(w.residual) < before) break;
+          after = scaledNorm(w.residual);
+          if (after < before) break;
         }
+        // A Jacobian that no longer quarters the residual per iteration is formed afresh.
+        if (!(after < kChordContraction * before)) refresh = true;
       }
       if (!converged || (w.y.array() < 0.0).any()) {
         ok = false;

@@ -9,8 +9,9 @@
 /// step, whatever its speed.
 ///
 /// apply(x, x_next), x = x(t) free of crossings, x_next = the update's x(t+dt) (changed in place):
-/// 1. Broad phase: the box of each triangle swept from x to x_next in a SpatialHash; each node's
-///    swept box queries the cells it overlaps (a per-thread stamp drops repeats).
+/// 1. Broad phase: the pairs of a ProximityList (proximity_list.hpp) valid for both x and x_next,
+///    shared with the penalty when ContactTerm owns the filter (it is rebuilt only when a node
+///    has moved farther than half its skin), else the filter's own.
 /// 2. Narrow phase: a pair whose signed distance changes sign between x and x_next (end normals
 ///    each) is a collision if nodeCrossesTriangle() finds the node passing through the triangle
 ///    (the same continuous test, same tolerance 0, that ContactTerm uses to count crossings).
@@ -28,9 +29,9 @@
 ///        x_A += lambda / m_A n,   x_k -= w_k lambda / m_k n   (w_k clamped to [0, 1], sum 1),
 ///    so that sum m dx = 0: linear momentum is conserved exactly (except through nodes of
 ///    infinite mass, fixed or rigid-body, which do not move).
-/// 4. Steps 2-3 repeat on the candidate pairs of step 1 (boxes inflated by twice the largest
-///    displacement plus h*) that hold a node the last impulses moved, at most kMaxImpulsePasses
-///    times, until none collides; then a full detection verifies (at most kMaxRounds rounds).
+/// 4. Steps 2-3 repeat on the pairs of step 1 that hold a node the last impulses moved, at most
+///    kMaxImpulsePasses times, until none collides; then a full detection (the list made valid for
+///    the corrected x_next first) verifies (at most kMaxRounds rounds).
 ///    (Measured on the antenna: a full detection per pass, with pairs colliding step after step,
 ///    took 83 % of the step.)
 /// 5. Fallback, rigid impact zones: the nodes of the pairs still colliding are merged into zones
@@ -49,7 +50,7 @@
 #include <vector>
 
 #include "inflatable_deployment/core/assembly.hpp"
-#include "inflatable_deployment/core/contact/spatial_hash.hpp"
+#include "inflatable_deployment/core/contact/proximity_list.hpp"
 #include "inflatable_deployment/core/types.hpp"
 
 namespace inflatable_deployment {
@@ -81,11 +82,15 @@ class CollisionFilter {
                   bool impact_zones = true);
 
   /// Corrects x_next (3 x num_nodes) so that no node passes through a triangle moving linearly
-  /// from x to x_next. x must itself be free of crossings.
+  /// from x to x_next. x must itself be free of crossings. Uses the filter's own ProximityList.
   CollisionFilterReport apply(const Positions& x, Positions& x_next);
+  /// The same with a shared list (built on the same triangles and nodes; ensure()d here).
+  CollisionFilterReport apply(const Positions& x, Positions& x_next, ProximityList& list);
 
   /// Number of times a buffer had to grow.
-  long long bufferGrowths() const { return growths_ + hash_.numGrowths(); }
+  long long bufferGrowths() const { return growths_ + own_list_.bufferGrowths(); }
+  /// Rebuilds of the filter's own list (a shared list counts its own).
+  long long listRebuilds() const { return own_list_.rebuilds(); }
 
  private:
   struct Collision {
@@ -96,15 +101,13 @@ class CollisionFilter {
   };
   struct ThreadScratch {
     std::vector<Collision> collisions;
-    std::vector<std::pair<int, int>> candidates;
-    std::vector<long long> stamp;  ///< (num_triangles) epoch x num_nodes + the last node that visited it
   };
 
-  /// Full detection (hash of the swept boxes inflated by `margin`): collisions into found_, every
-  /// pair whose inflated boxes overlap into candidates_.
-  void detect(const Positions& x, const Positions& x_next, double margin);
-  /// The candidate pairs with a node marked in dirty_ only (the passes after impulses).
-  void testCandidates(const Positions& x, const Positions& x_next);
+  /// Full detection over the list's pairs (made valid for x and x_next first): collisions into
+  /// found_, in node order.
+  void detect(const Positions& x, const Positions& x_next, ProximityList& list);
+  /// The list's pairs with a node marked in dirty_ only (the passes after impulses).
+  void testCandidates(const Positions& x, const Positions& x_next, const ProximityList& list);
   bool impulse(const Collision& c, Positions& x_next) const;
   int zonePass(const Positions& x, Positions& x_next, bool* grew);
   Collision makeCollision(const Positions& x, int node, int triangle) const;
@@ -116,11 +119,10 @@ class CollisionFilter {
   bool impact_zones_ = true;
   int num_nodes_ = 0;
   NodeNeighbours neighbours_;
-  Eigen::Matrix3Xd box_lower_, box_upper_;
-  SpatialHash hash_;
+  ProximityList own_list_;           ///< used by apply(x, x_next)
+  Eigen::Matrix3Xd normal_start_, normal_end_;  ///< area normals of each triangle at x and x_next [m^2]
   std::vector<ThreadScratch> scratch_;
   std::vector<Collision> found_;     ///< collisions of the last detection, in node order
-  std::vector<std::pair<int, int>> candidates_;  ///< (node, triangle) pairs of the last full detection
   std::vector<char> dirty_;          ///< nodes moved by the last impulses or zone pass
   std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
   std::vector<double> zone_mass_;
@@ -128,7 +130,6 @@ class CollisionFilter {
   std::vector<signed char> zone_pinned_;
   std::vector<char> in_zone_;
   long long growths_ = 0;
-  long long epoch_ = 0;              ///< detect() calls so far (stamps)
 };
 
 }  // namespace contact

@@ -9,8 +9,12 @@
 /// @endcode
 ///
 /// Per step:
-/// 1. Broad phase: a SpatialHash of every triangle's bounding box inflated by the memory band
-///    1.5 h* and by the footprint tolerance (footprintBox()); cell 1.5 x max(mean edge, 3 h*).
+/// 1. Broad phase: a ProximityList (proximity_list.hpp, a Verlet list with a skin) of the pairs
+///    whose node lies in the triangle's footprintBox() (memory band 1.5 h*, memory footprint
+///    tolerance), rebuilt from a SpatialHash (cell 1.5 x max(mean edge, 3 h*)) only when a node
+///    has moved farther than half the skin; each step re-tests the listed pairs against the
+///    current boxes, so the pairs found are exactly those of a hash built every step. The
+///    collision filter uses the same list.
 /// 2. Narrow phase, per node A (in parallel over nodes) against every triangle IJK in A's cell
 ///    that does not contain A: signed distance h = n . (x_A - x_I) and barycentric weights
 ///    (w_I, w_J, w_K) of A's projection (Eqs 12-15).
@@ -70,6 +74,7 @@
 
 #include "inflatable_deployment/core/contact/collision_filter.hpp"
 #include "inflatable_deployment/core/contact/contact_model.hpp"
+#include "inflatable_deployment/core/contact/proximity_list.hpp"
 #include "inflatable_deployment/core/contact/spatial_hash.hpp"
 #include "inflatable_deployment/core/force_term.hpp"
 #include "inflatable_deployment/core/model.hpp"
@@ -132,6 +137,8 @@ class ContactTerm : public ForceTerm {
   const Eigen::Matrix2Xi& edges() const { return edges_; }
   /// Number of times a buffer had to grow (constant once warmed up: no allocation per step).
   long long bufferGrowths() const;
+  /// Rebuilds of the shared proximity list so far (a fraction of the steps).
+  long long listRebuilds() const { return list_.rebuilds(); }
   /// Drops the side memory and the previous positions (compute() does this at step 0).
   void forget();
 
@@ -175,7 +182,7 @@ class ContactTerm : public ForceTerm {
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
   Eigen::Matrix3Xd box_upper_;
   Eigen::Matrix3Xd triangle_normal_; ///< unit normals of the step [-] 3 x num_triangles
-  SpatialHash triangle_hash_;
+  ProximityList list_;             ///< node-triangle pairs near enough to matter (shared with filter_)
   Eigen::Matrix3Xd edge_box_lower_;  ///< [m] 3 x num_edges, inflated by h* (edge-edge only)
   Eigen::Matrix3Xd edge_box_upper_;
   SpatialHash edge_hash_;

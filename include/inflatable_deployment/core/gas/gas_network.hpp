@@ -60,6 +60,10 @@ struct GasWorkspace {
   Eigen::VectorXd y0, y, f, f_perturbed, residual, delta;
   Eigen::MatrixXd jacobian;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  double jacobian_h = 0.0;      ///< sub-step the factorised I - h df/dy was formed with [s] (0: none)
+  std::vector<int> color;       ///< distance-2 colouring of the compartments (passages as edges)
+  int num_colors = 0;
+  std::vector<std::vector<int>> neighbours;  ///< compartments joined to each by a passage
 };
 
 /// Diagnostics of one advanceGas() call.

@@ -1,0 +1,123 @@
+#include "inflatable_deployment/core/contact/proximity_list.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "inflatable_deployment/core/contact/proximity.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace contact {
+
+namespace {
+/// Loops over fewer nodes than this run on one thread (as in contact_term.cpp).
+constexpr int kParallelThreshold = 4096;
+/// Growth of the reference boxes, in skins (see proximity_list.hpp: 1.3 s is needed).
+constexpr double kBoxGrowthSkins = 1.5;
+}  // namespace
+
+ProximityList::ProximityList(const Triangles& triangles, const NodeNeighbours& neighbours, int num_nodes, double reach_m,
+                             double tolerance, double cell_size_m, double max_skin_m)
+    : triangles_(triangles),
+      neighbours_(neighbours),
+      num_nodes_(num_nodes),
+      reach_(reach_m),
+      tolerance_(tolerance),
+      max_skin_(max_skin_m),
+      hash_(cell_size_m, static_cast<int>(triangles.cols())) {
+  box_lower_.resize(3, triangles_.cols());
+  box_upper_.resize(3, triangles_.cols());
+  begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
+  scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+}
+
+bool ProximityList::covers(const Positions& x) const {
+  const double limit = 0.25 * skin_ * skin_;  // (s / 2)^2
+  for (int n = 0; n < num_nodes_; ++n) {
+    if (!((x.col(n) - reference_.col(n)).squaredNorm() <= limit)) return false;  // also NaN
+  }
+  return true;
+}
+
+bool ProximityList::ensure(const Positions& x, const Positions* x_next, double step_displacement_m) {
+  if (valid_ && covers(x) && (x_next == nullptr || covers(*x_next))) return false;
+  double step = std::isfinite(step_displacement_m) ? std::max(0.0, step_displacement_m) : 0.0;
+  if (x_next != nullptr) {
+    double largest = 0.0;
+    for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, (x_next->col(n) - x.col(n)).squaredNorm());
+    if (std::isfinite(largest)) step = std::max(step, std::sqrt(largest));
+  }
+  const double floor = kMinSkinFactor * std::max(reach_, 1e-9);
+  double skin = std::max(floor, std::min(max_skin_, 2.0 * kStepsPerRebuild * step));
+  // One step must fit inside the skin whatever the cap: x_next within s / 2 of x (with slack).
+  skin = std::max(skin, 2.5 * step);
+  rebuild(x, skin);
+  return true;
+}
+
+void ProximityList::rebuild(const Positions& x, double skin) {
+  skin_ = skin;
+  reference_ = x;  // same size every rebuild: no allocation once warm
+  const int num_triangles = static_cast<int>(triangles_.cols());
+  const double growth = kBoxGrowthSkins * skin;
+  for (int t = 0; t < num_triangles; ++t) {
+    Vec3 lower, upper;
+    footprintBox(x.col(triangles_(0, t)), x.col(triangles_(1, t)), x.col(triangles_(2, t)), reach_ + growth, tolerance_,
+                 lower, upper);
+    box_lower_.col(t) = lower;
+    box_upper_.col(t) = upper;
+  }
+  hash_.build(box_lower_, box_upper_, num_triangles);
+
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (scratch_.size() < threads) {
+    scratch_.resize(threads);
+    ++growths_;
+  }
+  for (ThreadScratch& s : scratch_) {
+    s.node.clear();
+    s.triangle.clear();
+  }
+  // One contiguous node range per thread: concatenated in thread order, the lists are in node
+  // order (and the hash gives each cell's boxes in increasing order), for any thread count.
+#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
+  {
+    ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (int a = 0; a < num_nodes_; ++a) {
+      const Vec3 x_a = x.col(a);
+      hash_.forEachBoxAt(x_a, [&](int t) {
+        if (triangles_(0, t) == a || triangles_(1, t) == a || triangles_(2, t) == a) return;
+        if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
+        s.node.push_back(a);
+        s.triangle.push_back(t);
+      });
+    }
+  }
+  std::size_t total = 0;
+  for (const ThreadScratch& s : scratch_) total += s.node.size();
+  if (triangle_.size() < total) {
+    triangle_.resize(total + total / 4 + 16);
+    fold_over_.resize(triangle_.size());
+    ++growths_;
+  }
+  std::fill(begin_.begin(), begin_.end(), 0);
+  std::size_t slot = 0;
+  for (const ThreadScratch& s : scratch_) {
+    for (std::size_t q = 0; q < s.node.size(); ++q, ++slot) {
+      const int a = s.node[q], t = s.triangle[q];
+      ++begin_[static_cast<std::size_t>(a) + 1];
+      triangle_[slot] = t;
+      fold_over_[slot] = neighbours_.acrossOneEdge(a, triangles_(0, t), triangles_(1, t), triangles_(2, t)) ? 1 : 0;
+    }
+  }
+  for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) begin_[n + 1] += begin_[n];
+  valid_ = true;
+  ++rebuilds_;
+}
+
+}  // namespace contact
+}  // namespace core
+}  // namespace inflatable_deployment

@@ -1,0 +1,176 @@
+/// The shared Verlet list of node-triangle pairs (proximity_list.hpp): while every node stays
+/// within half the skin of the reference positions, the list holds every pair the penalty's
+/// footprint test and the collision filter's continuous test can need (checked against brute
+/// force over all pairs); it rebuilds exactly when a node moves farther; and a ContactTerm
+/// driven through many small steps finds, step for step, the same contacts as brute force.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+
+#include "inflatable_deployment/core/contact/contact_term.hpp"
+#include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/contact/proximity_list.hpp"
+#include "test_contact_helpers.hpp"
+
+using namespace inflatable_deployment::core;
+using namespace inflatable_deployment::core::contact;
+
+namespace {
+
+constexpr double kSpacing = 0.02;  // [m]
+constexpr double kGap = 0.004;     // layer spacing of the folded strip [m]
+
+struct Strip {
+  Positions x;
+  Triangles triangles;
+};
+
+/// A 3-layer Z-folded strip (30 x 8 nodes): layers 4 mm apart, so many pairs lie within a skin.
+Strip foldedStrip() {
+  Strip s;
+  contact_test::zFoldedSheet(30, 8, kSpacing, kGap, 3, s.x, s.triangles);
+  return s;
+}
+
+/// Random displacement of every node, each of length below `largest` [m].
+Positions displaced(const Positions& x, double largest, std::mt19937& generator) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Positions y = x;
+  for (int n = 0; n < x.cols(); ++n) {
+    Vec3 d(u(generator), u(generator), u(generator));
+    while (d.norm() > 1.0 || d.norm() == 0.0) d = Vec3(u(generator), u(generator), u(generator));
+    y.col(n) += largest * d;
+  }
+  return y;
+}
+
+std::set<std::pair<int, int>> listed(const ProximityList& list) {
+  std::set<std::pair<int, int>> pairs;
+  for (int a = 0; a < list.numNodes(); ++a)
+    for (int e = list.begin(a); e < list.end(a); ++e) pairs.insert({a, list.triangle(e)});
+  return pairs;
+}
+
+bool holds(const Triangles& t, int k, int a) { return t(0, k) == a || t(1, k) == a || t(2, k) == a; }
+
+}  // namespace
+
+// Penalty side: every node inside a triangle's footprint box (band, tolerance 0.15) of the moved
+// configuration is listed, for nodes moved by up to 0.499 skin from the reference.
+TEST(ProximityList, HoldsEveryFootprintPairWhileNodesStayWithinHalfTheSkin) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  const double band = 0.0015, tolerance = ContactModel::kMemoryFootprintTolerance;
+  ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), band, tolerance, 0.03, 0.01);
+  // First call builds; the skin from a 1 mm step is 2 x 32 x 1 mm, capped at 10 mm.
+  ASSERT_TRUE(list.ensure(s.x, nullptr, 0.001));
+  EXPECT_DOUBLE_EQ(list.skin(), 0.01);
+  const std::set<std::pair<int, int>> pairs = listed(list);
+  std::mt19937 generator(7);
+  int needed = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    const Positions y = displaced(s.x, 0.499 * list.skin(), generator);
+    EXPECT_FALSE(list.ensure(y, nullptr, 0.0)) << "no node left the half skin: no rebuild";
+    for (int a = 0; a < y.cols(); ++a)
+      for (int k = 0; k < s.triangles.cols(); ++k) {
+        if (holds(s.triangles, k, a)) continue;
+        Vec3 lower, upper;
+        footprintBox(y.col(s.triangles(0, k)), y.col(s.triangles(1, k)), y.col(s.triangles(2, k)), band, tolerance, lower, upper);
+        if ((y.col(a).array() < lower.array()).any() || (y.col(a).array() > upper.array()).any()) continue;
+        ++needed;
+        EXPECT_TRUE(pairs.count({a, k})) << "node " << a << " triangle " << k << " trial " << trial;
+      }
+  }
+  EXPECT_GT(needed, 1000);  // the check is not vacuous
+  // Fold-over flags: exactly the pairs across one mesh edge.
+  for (int a = 0; a < list.numNodes(); ++a)
+    for (int e = list.begin(a); e < list.end(a); ++e) {
+      const int k = list.triangle(e);
+      EXPECT_EQ(list.acrossOneEdge(e), neighbours.acrossOneEdge(a, s.triangles(0, k), s.triangles(1, k), s.triangles(2, k)));
+    }
+  // One node beyond the half skin: a rebuild from the new positions.
+  Positions moved = s.x;
+  moved(2, 40) += 0.51 * list.skin();
+  const long long before = list.rebuilds();
+  EXPECT_TRUE(list.ensure(moved, nullptr, 0.0));
+  EXPECT_EQ(list.rebuilds(), before + 1);
+  EXPECT_FALSE(list.ensure(moved, nullptr, 0.0));
+}
+
+// Filter side: every pair whose node passes through the triangle during a step x -> x_next is
+// listed once ensure(x, &x_next) has run, even for a step longer than the largest skin (the
+// skin then grows to hold the step).
+TEST(ProximityList, HoldsEveryPairThatCollidesDuringTheStep) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  std::mt19937 generator(11);
+  for (const double step : {0.004, 0.008, 0.02}) {
+    ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0, 0.0, 0.03, 0.01);
+    const Positions next = displaced(s.x, step, generator);
+    list.ensure(s.x, &next, 0.0);
+    EXPECT_GE(list.skin(), 2.0 * step * 0.99) << "the skin holds the step";
+    const std::set<std::pair<int, int>> pairs = listed(list);
+    int collisions = 0;
+    for (int a = 0; a < s.x.cols(); ++a)
+      for (int k = 0; k < s.triangles.cols(); ++k) {
+        if (holds(s.triangles, k, a)) continue;
+        const int i = s.triangles(0, k), j = s.triangles(1, k), l = s.triangles(2, k);
+        if (!nodeCrossesTriangle(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(l), next.col(a), next.col(i), next.col(j), next.col(l), 0.0))
+          continue;
+        ++collisions;
+        EXPECT_TRUE(pairs.count({a, k})) << "step " << step << ": node " << a << " triangle " << k;
+      }
+    EXPECT_GT(collisions, 0) << "step " << step << ": the layers 4 mm apart must collide";
+  }
+}
+
+// The ContactTerm over 320 small steps of a strip pressed together (the list rebuilt a few
+// times, most steps reusing it): each step's remembered pairs equal brute force.
+TEST(ProximityList, ContactTermFindsTheBruteForcePairsStepAfterStep) {
+  Strip s = foldedStrip();
+  Assembly a = contact_test::emptyAssembly();
+  contact_test::addMember(a, "strip", s.x, s.triangles);
+  ContactParams p;
+  p.thickness_m = 0.001;  // band 1.5 mm
+  p.stiffness_n_m = 10.0;
+  const ContactModel c = ContactModel::resolve(p, a);
+  const Model model = contact_test::makeModel(a, 1.0);
+  ContactTerm term(model, c);
+  std::mt19937 generator(3);
+  Positions y = a.folded;
+  ContactDiagnostics diagnostics;
+  int mismatches = 0, nonempty = 0;
+  for (int step = 0; step < 320; ++step) {
+    // Press the outer layers onto the middle one, 10 um per step with a little noise: within
+    // the band (gap below 1.5 mm) from step 250.
+    for (int n = 0; n < y.cols(); ++n) {
+      if (a.folded(2, n) > 1.5 * kGap) y(2, n) -= 1e-5;
+      if (a.folded(2, n) < 0.5 * kGap) y(2, n) += 1e-5;
+    }
+    y = displaced(y, 2e-6, generator);
+    Forces f = Forces::Zero(3, y.cols());
+    term.evaluate(y, f, diagnostics);
+    std::vector<std::pair<int, int>> hashed;
+    term.candidatePairs(hashed);
+    std::vector<std::pair<int, int>> brute;
+    for (int n = 0; n < y.cols(); ++n)
+      for (int k = 0; k < a.numTriangles(); ++k) {
+        if (holds(a.triangles, k, n)) continue;
+        NodeTriangleProximity q;
+        if (!nodeTriangleProximity(y.col(n), y.col(a.triangles(0, k)), y.col(a.triangles(1, k)), y.col(a.triangles(2, k)), q))
+          continue;
+        if (std::abs(q.signed_distance) < c.memory_band_m && q.insideFootprint(ContactModel::kMemoryFootprintTolerance))
+          brute.emplace_back(n, k);
+      }
+    if (hashed != brute) ++mismatches;
+    if (!brute.empty()) ++nonempty;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(nonempty, 50) << "the layers come within the band";
+  EXPECT_GT(term.listRebuilds(), 1);
+  EXPECT_LT(term.listRebuilds(), 100) << "most steps reuse the list";
+}
