@@ -131,9 +131,12 @@ TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
 // Issue 6: through the contact-rich start (the stowed layers released, the tubes' crease rings
 // collapsing at up to 25 m/s in the first 0.3 ms, the torus and tubes pressurising) no node
 // passes through a triangle. Paper resolution, 0.05 s (2,900 steps). Measured: 0 crossings,
-// 0 fold-overs, 3,298 filter impulses, 296 impact-zone nodes, energy balance error 2.8 %. (The same
-// at refinement 4, 9,578 nodes, over its first 5 ms: 0 crossings, 5,904 impulses, 0.34 %;
-// 143 s of wall time, so it is a documented run, docs/VALIDATION.md, not a unit test.)
+// 80 fold-overs (all of them crease-ring nodes through triangles of their own fold line, which
+// contact leaves to the penalty: proximity_list.hpp), 0 filter impulses, energy balance error
+// 1.9 %. The bound on fold-overs, 160, is twice that: a count past it means the crease handling
+// has changed. (Session 3, with the filter on crease pairs: 0 fold-overs, 3,298 impulses.
+// Refinement 4, 9,578 nodes, over its first 5 ms: docs/VALIDATION.md; 143 s of wall time, so a
+// documented run, not a unit test.)
 
 TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
   DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
@@ -144,8 +147,7 @@ TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
   const State& st = s.state();
   ASSERT_FALSE(st.pause.paused) << st.pause.reason;
   EXPECT_EQ(st.contact.total_crossings, 0);
-  EXPECT_LE(st.contact.total_fold_overs, 10);
-  EXPECT_GT(st.contact.total_collisions, 0);  // the filter is what holds it
+  EXPECT_LE(st.contact.total_fold_overs, 160);
   EXPECT_LT(st.energy.balance_relative_error, 0.05);
   std::printf("antenna 0.05 s: crossings %lld, fold-overs %lld, impulses %lld, impact-zone nodes %lld, energy balance %.3g\n",
               st.contact.total_crossings, st.contact.total_fold_overs, st.contact.total_collisions,

@@ -1,19 +1,23 @@
 /// The shared Verlet list of node-triangle pairs (proximity_list.hpp): while every node stays
 /// within half the skin of the reference positions, the list holds every pair the penalty's
 /// footprint test and the collision filter's continuous test can need (checked against brute
-/// force over all pairs); it rebuilds exactly when a node moves farther; and a ContactTerm
-/// driven through many small steps finds, step for step, the same contacts as brute force.
+/// force over all pairs); it rebuilds exactly when a node moves farther; a ContactTerm driven
+/// through many small steps finds, step for step, the same contacts as brute force; and the
+/// antenna's crease pairs are flagged and its joint pairs left out (ContactExclusions).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/contact/proximity.hpp"
 #include "inflatable_deployment/core/contact/proximity_list.hpp"
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
+#include "inflatable_deployment/core/scenario_loader.hpp"
 #include "test_contact_helpers.hpp"
 
 using namespace inflatable_deployment::core;
@@ -90,7 +94,7 @@ TEST(ProximityList, HoldsEveryFootprintPairWhileNodesStayWithinHalfTheSkin) {
   for (int a = 0; a < list.numNodes(); ++a)
     for (int e = list.begin(a); e < list.end(a); ++e) {
       const int k = list.triangle(e);
-      EXPECT_EQ(list.acrossOneEdge(e), neighbours.acrossOneEdge(a, s.triangles(0, k), s.triangles(1, k), s.triangles(2, k)));
+      EXPECT_EQ(list.foldOver(e), neighbours.acrossOneEdge(a, s.triangles(0, k), s.triangles(1, k), s.triangles(2, k)));
     }
   // One node beyond the half skin: a rebuild from the new positions.
   Positions moved = s.x;
@@ -173,4 +177,79 @@ TEST(ProximityList, ContactTermFindsTheBruteForcePairsStepAfterStep) {
   EXPECT_GT(nonempty, 50) << "the layers come within the band";
   EXPECT_GT(term.listRebuilds(), 1);
   EXPECT_LT(term.listRebuilds(), 100) << "most steps reuse the list";
+}
+
+// The antenna's exclusions: every hinge's fold-line nodes carry that hinge; every tied node and
+// its mesh neighbours carry their joint and side; a crease pair is listed and flagged (the filter
+// gives it impulses but no impact zone), a joint pair is left out, a pair of two folded bands of one
+// tube away from the fold line is neither. Built on the stowed antenna, the shared list holds
+// no joint pair, flags the crease pairs, and still pairs across members.
+TEST(ProximityList, AntennaCreaseAndJointPairsAreLeftOut) {
+  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
+  const Assembly a = buildAssembly(scenario);
+  const NodeNeighbours neighbours(a.triangles, a.numNodes());
+  const ContactExclusions e = contactExclusions(a, neighbours);
+  ASSERT_EQ(static_cast<int>(e.creases.size()), a.numNodes());
+  ASSERT_EQ(static_cast<int>(e.joint.size()), a.numNodes());
+  for (std::size_t h = 0; h < a.hinges.size(); ++h)
+    for (int n : a.hinges[h].ring) EXPECT_EQ(e.creases[static_cast<std::size_t>(n)], static_cast<int>(h)) << a.hinges[h].name;
+  for (const Tie& tie : a.ties) {
+    EXPECT_EQ(e.joint[static_cast<std::size_t>(tie.node_a)] % 2, 0) << tie.joint;
+    EXPECT_EQ(e.joint[static_cast<std::size_t>(tie.node_b)] % 2, 1) << tie.joint;
+    EXPECT_EQ(e.joint[static_cast<std::size_t>(tie.node_a)] ^ 1, e.joint[static_cast<std::size_t>(tie.node_b)]) << tie.joint;
+  }
+  // A crease pair: a fold-line node and a triangle with a vertex on the same line (not its own).
+  const Hinge& hinge = a.hinges.front();
+  const int on_line = hinge.ring.front();
+  int crease_pairs = 0, band_pairs = 0;
+  for (int t = 0; t < a.numTriangles(); ++t) {
+    const int i = a.triangles(0, t), j = a.triangles(1, t), k = a.triangles(2, t);
+    if (i == on_line || j == on_line || k == on_line) continue;
+    const bool touches_line = std::count(hinge.ring.begin(), hinge.ring.end(), i) + std::count(hinge.ring.begin(), hinge.ring.end(), j) +
+                                  std::count(hinge.ring.begin(), hinge.ring.end(), k) > 0;
+    if (touches_line) {
+      EXPECT_TRUE(e.crease(on_line, i, j, k)) << "triangle " << t;
+      EXPECT_FALSE(e.excludes(on_line, i, j, k)) << "triangle " << t;
+      ++crease_pairs;
+    } else if (a.triangle_member[t] == hinge.member) {
+      // The other bands of the same tube (the first hinge's ring is not at a joint).
+      ASSERT_LT(e.joint[static_cast<std::size_t>(on_line)], 0);
+      EXPECT_FALSE(e.excludes(on_line, i, j, k) || e.crease(on_line, i, j, k)) << "triangle " << t;
+      ++band_pairs;
+    }
+  }
+  EXPECT_GT(crease_pairs, 0);
+  EXPECT_GT(band_pairs, 0);
+  // A joint pair: a tube node tied to the torus against a torus triangle at the tied node.
+  const Tie& tie = a.ties.front();
+  int joint_pairs = 0;
+  for (int t = 0; t < a.numTriangles(); ++t) {
+    const int i = a.triangles(0, t), j = a.triangles(1, t), k = a.triangles(2, t);
+    if (i != tie.node_b && j != tie.node_b && k != tie.node_b) continue;
+    EXPECT_TRUE(e.excludes(tie.node_a, i, j, k));
+    ++joint_pairs;
+  }
+  EXPECT_GT(joint_pairs, 0);
+  // The list on the stowed antenna: nothing excluded in it, and pairs between members remain.
+  ProximityList list(a.triangles, neighbours, a.numNodes(), 0.01, 0.15, 0.5, 0.05);
+  list.setExclusions(e);
+  list.ensure(a.folded, nullptr, 0.0);
+  int across_members = 0, crease_listed = 0;
+  auto memberOf = [&](int n) {
+    for (std::size_t m = 0; m < a.members.size(); ++m)
+      if (n >= a.members[m].first_node && n < a.members[m].first_node + a.members[m].num_nodes) return static_cast<int>(m);
+    return -1;
+  };
+  for (int n = 0; n < a.numNodes(); ++n)
+    for (int q = list.begin(n); q < list.end(n); ++q) {
+      const int t = list.triangle(q);
+      const int i = a.triangles(0, t), j = a.triangles(1, t), k = a.triangles(2, t);
+      EXPECT_FALSE(e.excludes(n, i, j, k));
+      EXPECT_EQ(list.foldOver(q), neighbours.acrossOneEdge(n, i, j, k));
+      EXPECT_EQ(list.crease(q), !neighbours.acrossOneEdge(n, i, j, k) && e.crease(n, i, j, k));
+      if (e.crease(n, i, j, k)) ++crease_listed;
+      if (memberOf(n) != a.triangle_member[t]) ++across_members;
+    }
+  EXPECT_GT(across_members, 0);
+  EXPECT_GT(crease_listed, 0) << "crease pairs stay listed";
 }

@@ -84,9 +84,9 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 a0 = x.col(a), a1 = xn.col(a);
       for (int e = list.begin(a); e < list.end(a); ++e) {
-        // Across one edge of the node's own triangles: a fold-over, left to the penalty
-        // (counted by ContactTerm), see collision_filter.hpp.
-        if (list.acrossOneEdge(e)) continue;
+        // A fold-over (across one edge of the node's own triangles) or a crease pair, left to
+        // the penalty (counted by ContactTerm), see collision_filter.hpp.
+        if (list.foldOver(e) || list.crease(e)) continue;
         const int t = list.triangle(e);
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
         // Side at both ends (each with its own normal): no change of side, no crossing.
@@ -108,7 +108,7 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, co
   const std::size_t capacity = found_.capacity();
   for (int a = 0; a < num_nodes_; ++a) {
     for (int e = list.begin(a); e < list.end(a); ++e) {
-      if (list.acrossOneEdge(e)) continue;
+      if (list.foldOver(e) || list.crease(e)) continue;
       const int t = list.triangle(e);
       const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
       if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||

@@ -77,6 +77,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   // Start-up check: the folded configuration must be free of contact within h*.
   if (parameters_.enabled) checkConfigurationFreeOfContact(parameters_, model.assembly);
 
+  list_.setExclusions(contactExclusions(model.assembly, neighbours_));
   node_mass_ = model.node_mass.size() == num_nodes_ ? model.node_mass : Eigen::VectorXd::Zero(num_nodes_);
   node_stiffness_ = Eigen::VectorXd::Constant(num_nodes_, parameters_.stiffness_n_m);
   const double p_ref = referenceGaugePressure(model.scenario);
@@ -238,7 +239,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
                      nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
                                          previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
             inverted = true;
-            if (list_.acrossOneEdge(e)) {
+            if (list_.foldOver(e) || list_.crease(e)) {
               folded_over = true;
             } else {
               crossed = true;

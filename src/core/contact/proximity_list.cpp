@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
 
@@ -17,6 +18,51 @@ constexpr int kParallelThreshold = 4096;
 /// Growth of the reference boxes, in skins (see proximity_list.hpp: 1.3 s is needed).
 constexpr double kBoxGrowthSkins = 1.5;
 }  // namespace
+
+ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbours& neighbours) {
+  const int num_nodes = assembly.numNodes();
+  ContactExclusions e;
+  if (!assembly.hinges.empty()) {
+    e.creases.assign(static_cast<std::size_t>(num_nodes), -1);
+    for (std::size_t h = 0; h < assembly.hinges.size(); ++h) {
+      for (int n : assembly.hinges[h].ring) {
+        if (n >= 0 && n < num_nodes && e.creases[static_cast<std::size_t>(n)] < 0) e.creases[static_cast<std::size_t>(n)] = static_cast<int>(h);
+      }
+    }
+  }
+  if (!assembly.ties.empty()) {
+    e.joint.assign(static_cast<std::size_t>(num_nodes), -1);
+    std::vector<std::string> joints;
+    auto mark = [&](int n, int code) {
+      if (n < 0 || n >= num_nodes) return;
+      auto set = [&](int m) {
+        if (e.joint[static_cast<std::size_t>(m)] < 0) e.joint[static_cast<std::size_t>(m)] = code;
+      };
+      set(n);
+      for (int q = neighbours.begin[static_cast<std::size_t>(n)]; q < neighbours.begin[static_cast<std::size_t>(n) + 1]; ++q) {
+        set(neighbours.nodes[static_cast<std::size_t>(q)]);
+      }
+    };
+    // The tied nodes first (both sides), then their neighbours: a tied node keeps its own side.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const Tie& tie : assembly.ties) {
+        auto it = std::find(joints.begin(), joints.end(), tie.joint);
+        const int index = static_cast<int>(it - joints.begin());
+        if (it == joints.end()) joints.push_back(tie.joint);
+        if (pass == 0) {
+          if (tie.node_a >= 0 && tie.node_a < num_nodes && e.joint[static_cast<std::size_t>(tie.node_a)] < 0)
+            e.joint[static_cast<std::size_t>(tie.node_a)] = 2 * index;
+          if (tie.node_b >= 0 && tie.node_b < num_nodes && e.joint[static_cast<std::size_t>(tie.node_b)] < 0)
+            e.joint[static_cast<std::size_t>(tie.node_b)] = 2 * index + 1;
+        } else {
+          mark(tie.node_a, 2 * index);
+          mark(tie.node_b, 2 * index + 1);
+        }
+      }
+    }
+  }
+  return e;
+}
 
 ProximityList::ProximityList(const Triangles& triangles, const NodeNeighbours& neighbours, int num_nodes, double reach_m,
                              double tolerance, double cell_size_m, double max_skin_m)
@@ -89,7 +135,9 @@ void ProximityList::rebuild(const Positions& x, double skin) {
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
       hash_.forEachBoxAt(x_a, [&](int t) {
-        if (triangles_(0, t) == a || triangles_(1, t) == a || triangles_(2, t) == a) return;
+        const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+        if (i == a || j == a || k == a) return;
+        if (!exclusions_.empty() && exclusions_.excludes(a, i, j, k)) return;
         if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
         s.node.push_back(a);
         s.triangle.push_back(t);
@@ -100,7 +148,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
   for (const ThreadScratch& s : scratch_) total += s.node.size();
   if (triangle_.size() < total) {
     triangle_.resize(total + total / 4 + 16);
-    fold_over_.resize(triangle_.size());
+    kind_.resize(triangle_.size());
     ++growths_;
   }
   std::fill(begin_.begin(), begin_.end(), 0);
@@ -110,7 +158,8 @@ void ProximityList::rebuild(const Positions& x, double skin) {
       const int a = s.node[q], t = s.triangle[q];
       ++begin_[static_cast<std::size_t>(a) + 1];
       triangle_[slot] = t;
-      fold_over_[slot] = neighbours_.acrossOneEdge(a, triangles_(0, t), triangles_(1, t), triangles_(2, t)) ? 1 : 0;
+      const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+      kind_[slot] = neighbours_.acrossOneEdge(a, i, j, k) ? kFoldOverPair : (exclusions_.crease(a, i, j, k) ? kCreasePair : 0);
     }
   }
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) begin_[n + 1] += begin_[n];

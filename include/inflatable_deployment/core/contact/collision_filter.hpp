@@ -22,6 +22,8 @@
 ///    impact-zone nodes, 4.5 times the wall time, and an energy balance error of 88 %, against
 ///    a few hundred impulses and 3.0 % without them. They are fold-overs, counted apart by
 ///    ContactTerm (ContactDiagnostics::fold_overs: 5-12 on that run) and pushed back by its penalty.
+///    So are crease pairs (a node on a hinge's fold line against a triangle on the same line,
+///    ContactExclusions in proximity_list.hpp), when the list is ContactTerm's.
 /// 3. Response, in node order (deterministic): the inelastic impulse that brings the node back to
 ///    its side of the triangle at distance delta = min(|h(t)|, h*) if it was over the face at t,
 ///    else h* (see collision_filter.cpp), by the mass-weighted projection

@@ -48,8 +48,11 @@
 /// edge or a crease of the other layer) just updates the memory: it is not a crossing.
 ///
 /// Fold-overs: a node and a triangle across one edge of the node's own triangles
-/// (NodeNeighbours::acrossOneEdge) meet only if the membrane folds flat over that edge; their
-/// crossings are counted apart (ContactDiagnostics::fold_overs), not as crossings.
+/// (NodeNeighbours::acrossOneEdge) meet only if the membrane folds flat over that edge, and a
+/// node on a hinge's fold line meets the triangles of the same line as the crease flattens
+/// (crease pairs, proximity_list.hpp); their crossings are counted apart
+/// (ContactDiagnostics::fold_overs), not as crossings, and the filter leaves them to the penalty.
+/// Joint pairs (the tube tops inside the torus, by construction) are not contacts at all.
 ///
 /// Collision filter (contact.collision_filter, on by default; collision_filter.hpp): after the
 /// update, a continuous test of every node's path against every triangle's sweep, with inelastic

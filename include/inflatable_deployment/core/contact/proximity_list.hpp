@@ -19,8 +19,8 @@
 /// a rebuild: measured on the antenna, a hash per step and per consumer took two thirds of the
 /// step.
 ///
-/// Pairs across one mesh edge (NodeNeighbours::acrossOneEdge, fold-overs) are flagged once per
-/// rebuild. Allocation: buffers grow in the first rebuilds only.
+/// Fold-over pairs (across one mesh edge, NodeNeighbours::acrossOneEdge) and crease pairs
+/// (ContactExclusions::crease) are flagged once per rebuild; joint pairs are left out. Allocation: buffers grow in the first rebuilds only.
 
 #include <vector>
 
@@ -31,6 +31,52 @@
 namespace inflatable_deployment {
 namespace core {
 namespace contact {
+
+/// Node-triangle pairs that contact treats apart by construction:
+/// - crease pairs: a node on a hinge's fold line (Hinge::ring) and a triangle with a vertex on
+///   the same fold line, left to the penalty (which holds a crossed node on its side) and skipped
+///   by the collision filter, like fold-overs; their crossings count as fold-overs. The mesh folds
+///   there by up to 180 degrees over one ring, a crease of zero radius: the ring's own nodes lie
+///   on the line the triangles fanning out of it rotate about, so the fold opening sweeps those
+///   triangles' planes through them. Measured on the antenna (whole schedule, 5 s):
+///   - filter on them with impact zones (session 3): those pairs, 1e-12 to 7e-6 m apart, collided
+///     step after step (tube_2 hinge 2, torus rings 6 and 14), the zones froze the creases shut,
+///     no tube deployed (4.46 / 5.06 / 4.21 m of 8.05), energy balance error 12.6 %;
+///   - filter impulses on them but no zones: no zone node, still no tube deployed (4.50 / 4.59 /
+///     3.89 m), the tubes' third compartments pinched to zero volume, 3.4 %;
+///   - left out of contact altogether: sections turned inside out (3 compartments at zero
+///     volume, one tube hinge closed to 3 degrees), 1.2 %;
+///   - penalty only (this rule): tubes 2 and 3 deployed (8.02 and 8.04 m), tube 1 5.94 m, 6.2 %.
+///   The crease's mechanics is the hinge moment (METHOD.md 5).
+/// - joint pairs, left out altogether: the members of a joint (Tie::joint) overlap there by
+///   construction (a tube's top ring lies on the torus axis, METHOD.md 1.5, inside the torus's
+///   section: a bonded fitting), and the ties pull the one into the other. The joint region of
+///   each side is its tied nodes and their mesh neighbours; a node of one side's region and a
+///   triangle with a vertex in the other side's region are not a contact.
+struct ContactExclusions {
+  std::vector<int> creases;  ///< per node: the hinge whose fold line holds it, -1 if none
+  std::vector<int> joint;    ///< per node: 2 x joint + side (0: node_a's, 1: node_b's), -1 if none
+  bool empty() const { return creases.empty() && joint.empty(); }
+  /// True if node a and triangle (i, j, k) are a joint pair (left out of contact).
+  bool excludes(int a, int i, int j, int k) const {
+    if (joint.empty()) return false;
+    const int g = joint[static_cast<std::size_t>(a)];
+    if (g < 0) return false;
+    const int other = g ^ 1;
+    return joint[static_cast<std::size_t>(i)] == other || joint[static_cast<std::size_t>(j)] == other ||
+           joint[static_cast<std::size_t>(k)] == other;
+  }
+  /// True if node a and triangle (i, j, k) are a crease pair (penalty only).
+  bool crease(int a, int i, int j, int k) const {
+    if (creases.empty()) return false;
+    const int c = creases[static_cast<std::size_t>(a)];
+    return c >= 0 && (creases[static_cast<std::size_t>(i)] == c || creases[static_cast<std::size_t>(j)] == c ||
+                      creases[static_cast<std::size_t>(k)] == c);
+  }
+};
+
+/// The crease and joint exclusions of an assembly (a node in two joint regions keeps the first).
+ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbours& neighbours);
 
 class ProximityList {
  public:
@@ -57,14 +103,22 @@ class ProximityList {
   bool ensure(const Positions& x, const Positions* x_next, double step_displacement_m);
   /// Drops the list (the next ensure() rebuilds).
   void invalidate() { valid_ = false; }
+  /// Pairs to leave out of the list from the next rebuild on (sized num_nodes, or empty).
+  void setExclusions(const ContactExclusions& exclusions) {
+    exclusions_ = exclusions;
+    valid_ = false;
+  }
 
   int numNodes() const { return num_nodes_; }
   /// Entries [begin(a), end(a)) of node a.
   int begin(int a) const { return begin_[static_cast<std::size_t>(a)]; }
   int end(int a) const { return begin_[static_cast<std::size_t>(a) + 1]; }
   int triangle(int e) const { return triangle_[static_cast<std::size_t>(e)]; }
-  /// True if entry e's node and triangle lie across one mesh edge (a fold-over pair).
-  bool acrossOneEdge(int e) const { return fold_over_[static_cast<std::size_t>(e)] != 0; }
+  /// True if entry e is a fold-over pair: its node and triangle lie across one mesh edge
+  /// (NodeNeighbours::acrossOneEdge).
+  bool foldOver(int e) const { return kind_[static_cast<std::size_t>(e)] == kFoldOverPair; }
+  /// True if entry e is a crease pair (ContactExclusions::crease) and not a fold-over.
+  bool crease(int e) const { return kind_[static_cast<std::size_t>(e)] == kCreasePair; }
   int size() const { return begin_.empty() ? 0 : begin_.back(); }
   double skin() const { return skin_; }
   long long rebuilds() const { return rebuilds_; }
@@ -86,13 +140,16 @@ class ProximityList {
   double max_skin_ = 0.0;
   double skin_ = 0.0;
   bool valid_ = false;
+  ContactExclusions exclusions_;
   Positions reference_;                  ///< x_ref [m]
   Eigen::Matrix3Xd box_lower_, box_upper_;
   SpatialHash hash_;
   std::vector<ThreadScratch> scratch_;
   std::vector<int> begin_;               ///< (num_nodes + 1) CSR
   std::vector<int> triangle_;
-  std::vector<char> fold_over_;
+  static constexpr char kFoldOverPair = 1;
+  static constexpr char kCreasePair = 2;
+  std::vector<char> kind_;               ///< per entry: 0, kFoldOverPair or kCreasePair
   long long rebuilds_ = 0;
   long long growths_ = 0;
 };
