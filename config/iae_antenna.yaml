@@ -128,7 +128,7 @@ membrane: {wrinkling: true, slack_residual_factor: 1.0e-5}
 hinges: {enabled: true, exponent_coefficient: 3.12}
 damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_proportional_ratio: 2.0e-6}
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
-joints: {closing_time_s: 1.0}              # stowed ties and cables drawn in to their design length over 1 s
+joints: {closing_time_s: 1.0, cables_take_up_slack: false}  # stowed ties and cables drawn in to their design length over 1 s (true: cables take up slack)
 gravity: {enabled: false}
 integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 5.0, threads: 0}
 output:

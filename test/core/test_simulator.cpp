@@ -224,6 +224,46 @@ TEST(Simulator, CablesAreTensionOnly) {
   EXPECT_GT(computeBarForces(bars, false, x, f), 0.0);  // a tie pushes back
 }
 
+// joints.cables_take_up_slack: a cable stowed at 3 m with a 1 m design length never pulls while
+// its ends approach (0 force, 0 energy: the rest length follows them down), is taut at the
+// shortest distance reached once they part again (T = k (l - l_min)), stops at its design length,
+// and starts again from the stowed length on a new run (steps = 0).
+TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
+  Model model;
+  model.cables.bar_node.resize(2, 1);
+  model.cables.bar_node << 0, 1;
+  model.cables.bar_rest_length.setConstant(1, 1.0);
+  model.cables.bar_axial_stiffness.setConstant(1, 1000.0);
+  model.cables.bar_folded_excess.setConstant(1, 2.0);  // stowed at 3 m
+  model.cables.take_up_slack = true;
+  State state;
+  state.node_position = Positions::Zero(3, 2);
+  CableTerm term;
+  auto at = [&](double l, long long steps) {
+    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
+    state.steps = steps;
+    StepContext ctx{model, state, 0.0, 1e-3};
+    Forces f = Forces::Zero(3, 2);
+    const double e = term.compute(ctx, f);
+    return std::make_pair(e, f(0, 0));  // force on node 0 along +x (towards node 1)
+  };
+  EXPECT_EQ(at(3.0, 0).first, 0.0);
+  for (double l : {2.8, 2.2, 1.7}) {
+    const auto r = at(l, 1);
+    EXPECT_EQ(r.first, 0.0) << l;
+    EXPECT_EQ(r.second, 0.0) << l;
+    EXPECT_NEAR(term.restLengths()[0], l, 1e-15);
+  }
+  const auto taut = at(1.71, 1);  // parting again: taut at the shortest distance, 1.7 m
+  EXPECT_NEAR(taut.second, 1000.0 * 0.01, 1e-9);
+  EXPECT_NEAR(taut.first, 0.5 * 1000.0 * 0.01 * 0.01, 1e-12);
+  at(0.8, 1);  // closer than the design length: the rest length stops at 1 m
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 1.0);
+  EXPECT_NEAR(at(1.02, 1).second, 1000.0 * 0.02, 1e-9);
+  EXPECT_EQ(at(2.5, 0).first, 0.0);  // a new run: stowed length again, slack at 2.5 m
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 2.5);
+}
+
 TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   Scenario s = filmScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);

@@ -216,7 +216,13 @@ struct ContactParams {
 /// over closing_time_s (like lines payed in by the deployment mechanism), instead of snapping
 /// them taut at t = 0 with an enormous force. 0 = design length from t = 0.
 struct JointParams {
-  double closing_time_s = 0.0;               ///< [s]
+  double closing_time_s = 0.0;               ///< [s] stowed ties (and cables, unless take-up) drawn in over this time
+  /// true: cables whose stowed length exceeds their design length take up their slack instead:
+  /// rest length max(design, shortest end-to-end distance so far), so a cable never pulls its
+  /// ends together and is taut once they part again (energy-neutral: the rest length changes
+  /// only while the cable is slack; forces/cable.hpp). false: drawn in over closing_time_s like
+  /// the ties (the mechanism's work is not booked).
+  bool cables_take_up_slack = false;
   void validate(const std::string& key) const;
 };
 

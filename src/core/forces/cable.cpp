@@ -29,7 +29,33 @@ double computeBarForces(const BarModel& bars, bool tension_only, const Positions
 }
 
 double CableTerm::compute(StepContext& ctx, Forces& force) {
-  return computeBarForces(ctx.model.cables, true, ctx.state.node_position, force, ctx.time_s);
+  const BarModel& bars = ctx.model.cables;
+  if (!bars.take_up_slack) return computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
+  const Positions& x = ctx.state.node_position;
+  const int num = bars.numBars();
+  if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) {  // a new run: the stowed lengths
+    rest_.resize(static_cast<std::size_t>(num));
+    for (int b = 0; b < num; ++b) {
+      const double excess = bars.bar_folded_excess.size() == num ? bars.bar_folded_excess(b) : 0.0;
+      rest_[static_cast<std::size_t>(b)] = bars.bar_rest_length(b) + excess;
+    }
+  }
+  double energy = 0.0;
+  for (int b = 0; b < num; ++b) {
+    const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
+    const Vec3 d = x.col(nb) - x.col(na);
+    const double l = d.norm();
+    double& rest = rest_[static_cast<std::size_t>(b)];
+    if (l < rest) rest = std::max(bars.bar_rest_length(b), l);  // slack: take it up
+    const double stretch = l - rest;
+    if (stretch <= 0.0 || !(l > 0.0)) continue;
+    const double k = bars.bar_axial_stiffness(b);
+    const Vec3 f = (k * stretch / l) * d;
+    force.col(na) += f;
+    force.col(nb) -= f;
+    energy += 0.5 * k * stretch * stretch;
+  }
+  return energy;
 }
 
 }  // namespace core
