@@ -89,6 +89,20 @@ TEST(GeometryAntenna, UnstressedLayout) {
   // Ties and cables at their unstressed distances, cables to the inner torus side (0.5 m).
   for (const auto& c : a.cables) EXPECT_NEAR(c.rest_length_m, 0.5, 1e-9);
   for (const auto& t : a.ties) EXPECT_LT(t.rest_length_m, 0.15);
+  // The three joints are tied alike (the 120-degree symmetry of the layout): the same rest and
+  // stowed lengths, tie by tie in ring order (round-off once tied tube_1's two nodes equidistant
+  // from two torus nodes to the far side of the flattened section: 0.56 m stowed instead of 0.25).
+  ASSERT_EQ(a.ties.size(), 18u);
+  for (int k = 0; k < 6; ++k) {
+    const Tie& first = a.ties[static_cast<size_t>(k)];
+    for (int tube = 1; tube < 3; ++tube) {
+      const Tie& other = a.ties[static_cast<size_t>(6 * tube + k)];
+      EXPECT_NEAR(other.rest_length_m, first.rest_length_m, 1e-9) << "tie " << k << " of tube " << tube;
+      EXPECT_NEAR((a.folded.col(other.node_a) - a.folded.col(other.node_b)).norm(),
+                  (a.folded.col(first.node_a) - a.folded.col(first.node_b)).norm(), 1e-6)
+          << "tie " << k << " of tube " << tube;
+    }
+  }
 }
 
 TEST(GeometryAntenna, StowageAndFoldQuality) {

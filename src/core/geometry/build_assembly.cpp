@@ -259,13 +259,26 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     if (m.type == MemberType::Lens) index[&m] = appendMember(as, m, g_lens);
   }
   const int torus_member = index[torus];
-  // Joints: fixed round bases, tube-top ties to the torus, joint frames.
+  // Joints: fixed round bases, tube-top ties to the torus, joint frames. Each tube-top node is
+  // tied to the torus node nearest to it unstressed; nodes equidistant from two torus nodes (to
+  // 1e-9 m: the tube ring and the torus section are symmetric about the tube's radial plane)
+  // take the one nearer in the stowed configuration, so all three joints are tied alike. (Left to
+  // round-off, tube_1's two equidistant nodes went to the far side of the flattened torus
+  // section: four of its ties drew 0.40-0.47 m in over joints.closing_time_s against two for the
+  // other tubes, and pulled the torus's ring 0 in until segments 23-21 collapsed.)
   for (const MemberParams* t : tubes) {
     const MemberMesh& mm = as.members[static_cast<size_t>(index[t])];
     for (int id : mm.rings.front()) as.fixed_nodes.push_back(id);
     const std::string joint = t->name + "_torus";
     for (int id : mm.rings.back()) {
-      const int other = nearestNode(as, torus_member, as.unstressed.col(id));
+      const int nearest = nearestNode(as, torus_member, as.unstressed.col(id));
+      const double reach = (as.unstressed.col(id) - as.unstressed.col(nearest)).norm() + 1e-9;
+      const MemberMesh& torus_mesh = as.members[static_cast<size_t>(torus_member)];
+      int other = nearest;
+      for (int candidate = torus_mesh.first_node; candidate < torus_mesh.first_node + torus_mesh.num_nodes; ++candidate) {
+        if ((as.unstressed.col(id) - as.unstressed.col(candidate)).norm() > reach) continue;
+        if ((as.folded.col(id) - as.folded.col(candidate)).norm() < (as.folded.col(id) - as.folded.col(other)).norm()) other = candidate;
+      }
       as.ties.push_back(Tie{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), joint});
     }
     as.joints.push_back(JointFrame{t->name + "_base", mm.rings.front(), mm.rings[1]});
