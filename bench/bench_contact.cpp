@@ -3,8 +3,11 @@
 /// compresses the stack so that the layers are 0.9 h* apart (every node in contact, the worst
 /// case); BM_ContactStepFolded evaluates the folded configuration itself (layers 2 h* apart,
 /// no contact, every node a candidate of the side memory). The counter ns_per_triangle is the time of
-/// one ContactTerm::evaluate() (broad phase + narrow phase + accumulation) per triangle: a
-/// flat counter over the sizes means a log-log slope of 1.
+/// one ContactTerm::evaluate() per triangle: a flat counter over the sizes means a log-log slope
+/// of 1. The configuration does not move, so the proximity list (proximity_list.hpp) is reused
+/// and these time the narrow phase and accumulation; BM_ContactStepRebuild invalidates the list
+/// before every evaluation (compressed stack), the cost of a step that rebuilds it (with the
+/// smallest skin, 3 h*).
 
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -49,7 +52,7 @@ Case& folded(int triangles) {
   return *c;
 }
 
-void runSteps(benchmark::State& state, bool compressed) {
+void runSteps(benchmark::State& state, bool compressed, bool rebuild = false) {
   const int triangles = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   Case& c = folded(triangles);
@@ -61,6 +64,7 @@ void runSteps(benchmark::State& state, bool compressed) {
   c.term->evaluate(x, force, diagnostics);  // warm-up: buffers reach their size
   for (auto _ : state) {
     force.setZero();
+    if (rebuild) c.term->invalidateProximityList();
     benchmark::DoNotOptimize(c.term->evaluate(x, force, diagnostics));
   }
   omp_set_num_threads(previous_threads);
@@ -74,6 +78,7 @@ void runSteps(benchmark::State& state, bool compressed) {
 
 void BM_ContactStep(benchmark::State& state) { runSteps(state, true); }
 void BM_ContactStepFolded(benchmark::State& state) { runSteps(state, false); }
+void BM_ContactStepRebuild(benchmark::State& state) { runSteps(state, true, true); }
 
 }  // namespace
 
@@ -83,6 +88,12 @@ BENCHMARK(BM_ContactStep)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ContactStepFolded)
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
+    ->ArgNames({"triangles", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_ContactStepRebuild)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
     ->ArgNames({"triangles", "threads"})
     ->UseRealTime()

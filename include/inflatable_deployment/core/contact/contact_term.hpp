@@ -142,6 +142,8 @@ class ContactTerm : public ForceTerm {
   long long bufferGrowths() const;
   /// Rebuilds of the shared proximity list so far (a fraction of the steps).
   long long listRebuilds() const { return list_.rebuilds(); }
+  /// Makes the next evaluation rebuild the proximity list (benchmarks: the broad phase's cost).
+  void invalidateProximityList() { list_.invalidate(); }
   /// Drops the side memory and the previous positions (compute() does this at step 0).
   void forget();
 
