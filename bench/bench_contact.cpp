@@ -62,6 +62,11 @@ void runSteps(benchmark::State& state, bool compressed, bool rebuild = false) {
   Forces force = Forces::Zero(3, c.model.numNodes());
   ContactDiagnostics diagnostics;
   c.term->evaluate(x, force, diagnostics);  // warm-up: buffers reach their size
+  // The list as a run at rest would have it (the cases share a term: not the skin of the jump
+  // from the other configuration).
+  c.term->invalidateProximityList();
+  force.setZero();
+  c.term->evaluate(x, force, diagnostics);
   for (auto _ : state) {
     force.setZero();
     if (rebuild) c.term->invalidateProximityList();

@@ -105,6 +105,31 @@ TEST(ProximityList, HoldsEveryFootprintPairWhileNodesStayWithinHalfTheSkin) {
   EXPECT_FALSE(list.ensure(moved, nullptr, 0.0));
 }
 
+// A skin chosen in a fast phase is shrunk once the motion calms down: after one 5 mm step (skin
+// 2 x 32 x 5 mm = 0.32 m) the still mesh is rebuilt with a smaller skin within about 50 calls
+// (the recent step decays by 0.97 per call; rebuilt when the skin exceeds 4 x the one wanted),
+// and not rebuilt again while still.
+TEST(ProximityList, ShrinksASkinLeftLargeByAFastPhase) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0015, 0.15, 0.03, 0.5);
+  ASSERT_TRUE(list.ensure(s.x, nullptr, 0.005));
+  EXPECT_NEAR(list.skin(), 0.32, 1e-12);
+  const int large = list.size();
+  int calls = 0;
+  while (!list.ensure(s.x, nullptr, 0.0) && calls < 200) ++calls;
+  EXPECT_GT(calls, 30);
+  EXPECT_LT(calls, 60);
+  EXPECT_LT(list.skin(), 0.25 * 0.32);
+  EXPECT_LT(list.size(), large);
+  for (int k = 0; k < 100; ++k) {
+    if (list.ensure(s.x, nullptr, 0.0) && list.skin() > 0.0015) {
+      // Further shrinking down to the smallest skin is allowed; growing back is not.
+      EXPECT_LE(list.skin(), 0.25 * 0.32);
+    }
+  }
+}
+
 // Filter side: every pair whose node passes through the triangle during a step x -> x_next is
 // listed once ensure(x, &x_next) has run, even for a step longer than the largest skin (the
 // skin then grows to hold the step).

@@ -88,18 +88,21 @@ bool ProximityList::covers(const Positions& x) const {
 }
 
 bool ProximityList::ensure(const Positions& x, const Positions* x_next, double step_displacement_m) {
-  if (valid_ && covers(x) && (x_next == nullptr || covers(*x_next))) return false;
   double step = std::isfinite(step_displacement_m) ? std::max(0.0, step_displacement_m) : 0.0;
   if (x_next != nullptr) {
     double largest = 0.0;
     for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, (x_next->col(n) - x.col(n)).squaredNorm());
     if (std::isfinite(largest)) step = std::max(step, std::sqrt(largest));
   }
+  // The recent largest step (decaying), for the skin a rebuild would choose now.
+  recent_step_ = std::max(step, kRecentStepDecay * recent_step_);
   const double floor = kMinSkinFactor * std::max(reach_, 1e-9);
-  double skin = std::max(floor, std::min(max_skin_, 2.0 * kStepsPerRebuild * step));
+  const double wanted = std::max(floor, std::min(max_skin_, 2.0 * kStepsPerRebuild * recent_step_));
+  // A skin left large by a violent phase is shrunk once the motion has calmed down.
+  const bool oversized = skin_ > kShrinkRatio * wanted;
+  if (valid_ && !oversized && covers(x) && (x_next == nullptr || covers(*x_next))) return false;
   // One step must fit inside the skin whatever the cap: x_next within s / 2 of x (with slack).
-  skin = std::max(skin, 2.5 * step);
-  rebuild(x, skin);
+  rebuild(x, std::max(wanted, 2.5 * step));
   return true;
 }
 

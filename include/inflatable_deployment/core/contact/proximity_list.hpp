@@ -13,9 +13,10 @@
 ///   s / 2 of x_ref, so every point of the linear path too) is inside the triangle's box grown by
 ///   s / 2 at x_ref, at most s / 2 from where it was: inside the box grown by s <= 1.5 s.
 /// ensure() tests that (one pass over the nodes) and rebuilds only when a node has moved farther;
-/// the skin is then chosen from the fastest node's displacement per step, so that a rebuild
-/// comes about every kStepsPerRebuild steps (at least kMinSkinFactor x reach, at most
-/// max_skin_m unless a single step moves farther). The hash (spatial_hash.hpp) is built only at
+/// the skin is then chosen from the fastest node's recent displacement per step, so that a
+/// rebuild comes about every kStepsPerRebuild steps (at least kMinSkinFactor x reach, at most
+/// max_skin_m unless a single step moves farther); a skin more than kShrinkRatio x the one wanted
+/// now is rebuilt smaller. The hash (spatial_hash.hpp) is built only at
 /// a rebuild: measured on the antenna, a hash per step and per consumer took two thirds of the
 /// step.
 ///
@@ -83,8 +84,15 @@ class ProximityList {
   /// Rebuild about this often for a node moving at constant speed (skin = 2 x this x step).
   static constexpr double kStepsPerRebuild = 32.0;
   /// Smallest skin, as a multiple of max(reach, 1e-9 m) (a still mesh rebuilds only when a node
-  /// drifts by half of it).
-  static constexpr double kMinSkinFactor = 2.0;
+  /// drifts by half of it). Measured on a compressed folded sheet: 0.5 costs 0.38-0.47 us per
+  /// triangle per evaluation, 2 costs 0.58-0.83 (more pairs listed).
+  static constexpr double kMinSkinFactor = 0.5;
+  /// The recent largest step decays by this factor per ensure() call (sets the skin wanted now).
+  static constexpr double kRecentStepDecay = 0.97;
+  /// A list whose skin exceeds this x the skin wanted now is rebuilt (with the smaller skin):
+  /// measured on a folded sheet after a jump of 3 cm, a skin left at 7.5 cm made every
+  /// evaluation 8 x slower than one at the smallest skin.
+  static constexpr double kShrinkRatio = 4.0;
 
   /// @param triangles   3 x num_triangles node indices
   /// @param neighbours  mesh neighbours of the nodes (outlives the list)
@@ -139,6 +147,7 @@ class ProximityList {
   double tolerance_ = 0.0;
   double max_skin_ = 0.0;
   double skin_ = 0.0;
+  double recent_step_ = 0.0;             ///< decaying largest step of the recent calls [m]
   bool valid_ = false;
   ContactExclusions exclusions_;
   Positions reference_;                  ///< x_ref [m]
