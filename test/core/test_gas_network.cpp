@@ -62,6 +62,13 @@ GasPassage link(double area_m2, bool initially_open) {
   return passage;
 }
 
+/// Largest |a[i] / b[i] - 1| over i >= first (the histories of two integrators).
+double worstRelativeDifference(const std::vector<double>& a, const std::vector<double>& b, size_t first) {
+  double worst = 0.0;
+  for (size_t i = first; i < b.size() && i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]) / b[i]);
+  return worst;
+}
+
 }  // namespace
 
 TEST(GasNetwork, RigidTankDischargesChokedIntoVacuumLikeTheClosedForm) {
@@ -216,8 +223,7 @@ TEST(GasNetwork, VeryStiffStepsTakeBackwardEulerConservativelyAndMatchRK4) {
   EXPECT_EQ(rk4_implicit, 0);
   EXPECT_LE(be_most, 16);
   EXPECT_GT(be_implicit, 0);
-  double worst_late = 0.0;
-  for (size_t i = 10; i < rk4.size(); ++i) worst_late = std::max(worst_late, std::abs(be[i] - rk4[i]) / rk4[i]);
+  const double worst_late = worstRelativeDifference(be, rk4, 10);
   EXPECT_LT(worst_late, 1e-6);
   std::printf("[ figures  ] very stiff two-tank: RK4 at most %d sub-steps per step; backward Euler at most %d "
               "(%d implicit in 200 steps); after 10 steps |P_BE / P_RK4 - 1| <= %.2e; at step 1 %.3g vs %.3g Pa\n",
@@ -270,8 +276,7 @@ TEST(GasNetwork, ColouredJacobianOnARingMatchesRK4) {
   run(16, &be_implicit, &be_newton, &be);
   EXPECT_EQ(rk4_implicit, 0);
   EXPECT_GT(be_implicit, 0);
-  double worst_late = 0.0;
-  for (size_t i = 40; i < rk4.size(); ++i) worst_late = std::max(worst_late, std::abs(be[i] - rk4[i]) / rk4[i]);
+  const double worst_late = worstRelativeDifference(be, rk4, 40);
   EXPECT_LT(worst_late, 1e-6);
   std::printf("[ figures  ] ring of 24 stiff tanks: %d backward-Euler steps, %d Newton iterations; after 40 steps "
               "|P_BE / P_RK4 - 1| <= %.2e\n", be_implicit, be_newton, worst_late);

@@ -6,6 +6,23 @@
 namespace inflatable_deployment {
 namespace core {
 
+namespace {
+
+/// Force of one bar a-b of rest length `rest` [m] and stiffness k [N/m] added to `force`; its
+/// elastic energy [J]. A tension-only bar (or one of zero length) shorter than `rest` does nothing.
+double addBarForce(int na, int nb, double rest, double k, bool tension_only, const Positions& x, Forces& force) {
+  const Vec3 d = x.col(nb) - x.col(na);
+  const double l = d.norm();
+  const double stretch = l - rest;
+  if ((tension_only && stretch <= 0.0) || !(l > 0.0)) return 0.0;
+  const Vec3 f = (k * stretch / l) * d;
+  force.col(na) += f;
+  force.col(nb) -= f;
+  return 0.5 * k * stretch * stretch;
+}
+
+}  // namespace
+
 double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s) {
   // Stowed bars longer than their design length are drawn in over closing_time_s.
   const double excess_factor =
@@ -13,17 +30,8 @@ double computeBarForces(const BarModel& bars, bool tension_only, const Positions
   const bool closing = excess_factor > 0.0 && bars.bar_folded_excess.size() == bars.numBars();
   double energy = 0.0;
   for (int b = 0; b < bars.numBars(); ++b) {
-    const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
-    const Vec3 d = x.col(nb) - x.col(na);
-    const double l = d.norm();
     const double rest = bars.bar_rest_length(b) + (closing ? excess_factor * bars.bar_folded_excess(b) : 0.0);
-    const double stretch = l - rest;
-    if ((tension_only && stretch <= 0.0) || !(l > 0.0)) continue;
-    const double k = bars.bar_axial_stiffness(b);
-    const Vec3 f = (k * stretch / l) * d;
-    force.col(na) += f;
-    force.col(nb) -= f;
-    energy += 0.5 * k * stretch * stretch;
+    energy += addBarForce(bars.bar_node(0, b), bars.bar_node(1, b), rest, bars.bar_axial_stiffness(b), tension_only, x, force);
   }
   return energy;
 }
@@ -43,17 +51,10 @@ double CableTerm::compute(StepContext& ctx, Forces& force) {
   double energy = 0.0;
   for (int b = 0; b < num; ++b) {
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
-    const Vec3 d = x.col(nb) - x.col(na);
-    const double l = d.norm();
+    const double l = (x.col(nb) - x.col(na)).norm();
     double& rest = rest_[static_cast<std::size_t>(b)];
     if (l < rest) rest = std::max(bars.bar_rest_length(b), l);  // slack: take it up
-    const double stretch = l - rest;
-    if (stretch <= 0.0 || !(l > 0.0)) continue;
-    const double k = bars.bar_axial_stiffness(b);
-    const Vec3 f = (k * stretch / l) * d;
-    force.col(na) += f;
-    force.col(nb) -= f;
-    energy += 0.5 * k * stretch * stretch;
+    energy += addBarForce(na, nb, rest, bars.bar_axial_stiffness(b), true, x, force);
   }
   return energy;
 }
