@@ -234,6 +234,8 @@ void IntegratorParams::validate(const std::string& key) const {
   requirePositive(key + ".duration_s", duration_s, "[s]");
   if (threads < 0 || threads > 256) throw ConfigError(key + ".threads", toText(threads), "an integer in [0, 256] (0 = all cores)");
   requirePositive(key + ".energy_blowup_factor", energy_blowup_factor, "[-]");
+  if (relaxation_steps < 0) throw ConfigError(key + ".relaxation_steps", toText(relaxation_steps), "an integer >= 0 (0 = no relaxation)");
+  requirePositive(key + ".relaxation_tolerance", relaxation_tolerance, "[-]");
 }
 
 void OutputParams::validate(const std::string& key) const {

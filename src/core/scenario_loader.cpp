@@ -334,6 +334,8 @@ Scenario convert(const YAML::Node& root) {
     i.get("duration_s", s.integrator.duration_s);
     i.get("threads", s.integrator.threads);
     i.get("energy_blowup_factor", s.integrator.energy_blowup_factor);
+    i.get("relaxation_steps", s.integrator.relaxation_steps);
+    i.get("relaxation_tolerance", s.integrator.relaxation_tolerance);
     i.finish();
   }
   {

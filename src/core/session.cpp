@@ -1,6 +1,8 @@
 #include "inflatable_deployment/core/session.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/errors.hpp"
@@ -64,6 +66,51 @@ DeploymentSession::~DeploymentSession() = default;
 void DeploymentSession::reset() {
   state_ = State();
   impl_->simulator->reset(state_);
+  initializeGasState(impl_->pressure->gasModel(), state_.node_position, state_);
+  if (model_->scenario.integrator.relaxation_steps > 0) relax();
+}
+
+void DeploymentSession::relax() {
+  // Kinetic damping (Cundall; Barnes, "Form finding and analysis of tension structures by dynamic
+  // relaxation", 1999): explicit steps with the valves shut; whenever the kinetic energy passes a
+  // peak every node is stopped, so the stored strain energy leaves by steps instead of as motion.
+  const IntegratorParams& p = model_->scenario.integrator;
+  impl_->pressure->suspendValves(true);
+  relaxation_ = Relaxation();
+  double previous = 0.0;
+  int steps = 0, peaks = 0;
+  bool converged = false;
+  while (steps < p.relaxation_steps && impl_->simulator->step(state_)) {
+    ++steps;
+    const double kinetic = state_.energy.kinetic;
+    if (kinetic < previous) {
+      ++peaks;
+      state_.node_position_prev = state_.node_position;
+      state_.node_velocity.setZero();
+      if (previous < p.relaxation_tolerance * std::max(std::abs(state_.energy.strain), 1e-12)) {
+        converged = true;
+        break;
+      }
+      previous = 0.0;
+      continue;
+    }
+    previous = kinetic;
+  }
+  impl_->pressure->suspendValves(false);
+  relaxation_.steps = steps;
+  relaxation_.peaks = peaks;
+  relaxation_.converged = converged;
+  relaxation_.strain_after_j = state_.energy.strain;
+  if (state_.pause.paused) {
+    relaxation_.reason = state_.pause.reason;
+    return;  // the run stays paused with the relaxation's diagnostic
+  }
+  // The run starts at rest from the relaxed positions (t = 0, fresh books, residual gas).
+  const Positions relaxed = state_.node_position;
+  state_ = State();
+  impl_->simulator->reset(state_);
+  state_.node_position = relaxed;
+  state_.node_position_prev = relaxed;
   initializeGasState(impl_->pressure->gasModel(), state_.node_position, state_);
 }
 

@@ -145,6 +145,12 @@ int run(const Scenario& scenario, const Options& o) {
               << session.timeStep() << " s (limit " << session.stableTimeStep() << " s), duration "
               << std::defaultfloat << scenario.integrator.duration_s << " s, outputs in " << dir << " (built in "
               << std::fixed << std::setprecision(2) << build_s << " s)" << std::defaultfloat << std::endl;
+  if (!o.quiet && scenario.integrator.relaxation_steps > 0) {
+    const DeploymentSession::Relaxation& r = session.relaxation();
+    std::cout << "initial relaxation: " << r.steps << " steps, " << r.peaks << " kinetic-energy peaks, "
+              << (r.converged ? "converged" : "not converged (integrator.relaxation_steps reached)") << ", strain energy "
+              << r.strain_after_j << " J" << (r.reason.empty() ? "" : ", paused: " + r.reason) << std::endl;
+  }
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
 

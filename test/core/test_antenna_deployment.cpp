@@ -153,3 +153,37 @@ TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
               st.contact.total_crossings, st.contact.total_fold_overs, st.contact.total_collisions,
               st.contact.total_zone_nodes, st.energy.balance_relative_error);
 }
+
+// integrator.relaxation_steps: the stowed antenna settles by kinetic damping before t = 0 with its
+// valves shut. Measured: 103 steps, 18 kinetic-energy peaks, the folded configuration's 608 J of
+// strain energy (tube bands sheared by their crease gap, 187 J per tube; torus 78 J; lens slack
+// residual) down to 56 J. The run then starts at t = 0, at rest, from the relaxed positions,
+// with the residual gas in the relaxed volumes, and goes on without a crossing node.
+TEST(AntennaDeployment, InitialRelaxationSettlesTheStowedAntennaWithTheValvesShut) {
+  const std::string file = std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml";
+  DeploymentSession plain(loadScenarioFile(file, {parseOverride("integrator.threads=1")}));
+  ASSERT_TRUE(plain.step());
+  const double stowed_strain = plain.state().energy.strain;
+  DeploymentSession s(loadScenarioFile(file, {parseOverride("integrator.threads=1"), parseOverride("integrator.relaxation_steps=20000"),
+                                              parseOverride("integrator.duration_s=0.02")}));
+  const DeploymentSession::Relaxation& r = s.relaxation();
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.peaks, 3);
+  EXPECT_LT(r.steps, 20000);
+  EXPECT_LT(r.strain_after_j, 0.2 * stowed_strain) << "stowed " << stowed_strain << " J";
+  const State& st = s.state();
+  EXPECT_EQ(st.time_s, 0.0);
+  EXPECT_EQ(st.steps, 0);
+  EXPECT_TRUE(st.node_velocity.isZero(0.0));
+  EXPECT_EQ(st.node_position, st.node_position_prev);
+  EXPECT_GT((st.node_position - s.model().assembly.folded).cwiseAbs().maxCoeff(), 1e-4) << "the nodes moved";
+  const GasParams& gas = s.scenario().gas;
+  for (size_t j = 0; j < st.compartment_gas_mass.size(); ++j) {
+    const double residual = gas.initial_pressure_pa * st.compartment_volume[j] / (gas.specific_gas_constant_j_kgk * gas.initial_temperature_k);
+    EXPECT_NEAR(st.compartment_gas_mass[j], residual, 1e-9 * residual + 1e-15) << "compartment " << j << ": no gas went in";
+  }
+  for (double f : st.valve_open_fraction) EXPECT_EQ(f, 0.0);
+  while (!s.finished() && s.step()) ASSERT_EQ(s.state().contact.crossings, 0) << "t = " << s.state().time_s;
+  EXPECT_FALSE(s.state().pause.paused) << s.state().pause.reason;
+  std::printf("relaxation: %d steps, %d peaks, strain %.1f J -> %.1f J\n", r.steps, r.peaks, stowed_strain, r.strain_after_j);
+}

@@ -239,6 +239,13 @@ struct IntegratorParams {
   double duration_s = 1.0;                   ///< simulated time of a run [s]
   int threads = 0;                           ///< 0 = automatic: one per 20,000 triangles, at most all cores
   double energy_blowup_factor = 1e3;         ///< pause when kinetic energy exceeds this x (work in + initial + 1 J)
+  /// Initial relaxation (0 = none): before t = 0, at most this many steps with the valves shut
+  /// and kinetic damping (every node stopped when the kinetic energy passes a peak), so that the
+  /// stowed configuration settles to equilibrium instead of releasing its stored strain
+  /// dynamically; the run then starts from the relaxed positions, at rest, with residual gas.
+  int relaxation_steps = 0;
+  /// Relaxation ends when a kinetic-energy peak is below this x the strain energy [-].
+  double relaxation_tolerance = 1e-3;
   void validate(const std::string& key) const;
 };
 

@@ -44,8 +44,18 @@ class DeploymentSession {
 
   /// One structural step (applies queued valve requests first). False if the run is paused.
   bool step();
-  /// Back to the folded start at t = 0 (requests queued meanwhile are kept and applied next).
+  /// Back to the folded start at t = 0 (requests queued meanwhile are kept and applied next),
+  /// relaxed first if integrator.relaxation_steps > 0 (relaxation()).
   void reset();
+  /// What the initial relaxation did (integrator.relaxation_steps).
+  struct Relaxation {
+    int steps = 0;            ///< relaxation steps taken
+    int peaks = 0;            ///< kinetic-energy peaks (every node stopped at each)
+    bool converged = false;   ///< the last peak fell below relaxation_tolerance x strain energy
+    double strain_after_j = 0.0;  ///< strain energy of the relaxed configuration [J]
+    std::string reason;       ///< pause reason if the relaxation paused
+  };
+  const Relaxation& relaxation() const { return relaxation_; }
   /// Clears a numerical-guard pause so that stepping may be retried (user's decision).
   void clearPause();
   /// dt in use [s] and the estimated stability limit [s].
@@ -71,8 +81,11 @@ class DeploymentSession {
  private:
   struct Impl;
   std::shared_ptr<const Model> model_;
+  void relax();
+
   std::unique_ptr<Impl> impl_;
   State state_;
+  Relaxation relaxation_;
 };
 
 /// Per-member deployment measures of a configuration (METHOD.md section 9).

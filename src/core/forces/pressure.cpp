@@ -52,9 +52,11 @@ void PressureTerm::prepare(StepContext& ctx) {
 
   // Valve commands: the schedule first, then the run-time queue, in order.
   const long long rejected_before = state.valve_commands_rejected;
-  applyValveSchedule(gas_, state, ctx.time_s, ctx.dt_s);
-  if (state.valve_commands_rejected != rejected_before) rejections_.push_back(state.valve_command_last_error);
-  if (commands_ != nullptr) commands_->applyPending(gas_, state, &rejections_);
+  if (!valves_suspended_) {
+    applyValveSchedule(gas_, state, ctx.time_s, ctx.dt_s);
+    if (state.valve_commands_rejected != rejected_before) rejections_.push_back(state.valve_command_last_error);
+    if (commands_ != nullptr) commands_->applyPending(gas_, state, &rejections_);
+  }
 
   // Passages open by pressure difference and fold angle at the start of the step.
   updatePassages(gas_, state.node_position, ctx.time_s, state);

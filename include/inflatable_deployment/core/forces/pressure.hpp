@@ -60,6 +60,9 @@ class PressureTerm : public ForceTerm {
 
   const GasModel& gasModel() const { return gas_; }
   const GasStepReport& lastGasStep() const { return last_step_; }
+  /// While suspended, prepare() applies neither the valve schedule nor queued commands (the
+  /// session's initial relaxation: the valves stay as the reset left them).
+  void suspendValves(bool suspended) { valves_suspended_ = suspended; }
   /// Messages of the commands rejected in the last prepare() (queue and schedule).
   const std::vector<std::string>& lastRejections() const { return rejections_; }
 
@@ -74,6 +77,7 @@ class PressureTerm : public ForceTerm {
   std::vector<double> load_gauge_pa_;   // P_j(t) - P_amb of the current step (num_compartments)
   double load_time_s_ = -1.0;           // time the load pressures refer to
   bool load_valid_ = false;
+  bool valves_suspended_ = false;
   std::vector<double> new_volume_;      // scratch for finish()
 };
 
