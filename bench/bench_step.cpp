@@ -52,11 +52,14 @@ constexpr int kAntennaSteps2 = 6;      // the same with 2 threads (slow on a loa
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-/// config/iae_antenna.yaml with every member at `refinement` and `threads` OpenMP threads.
+/// config/iae_antenna.yaml with every member at `refinement` and `threads` OpenMP threads, from
+/// the folded configuration itself (no initial relaxation: every restart() would repeat it, and
+/// the figures stay comparable with the earlier sessions').
 Scenario antennaScenario(int refinement, int threads) {
   Scenario s = loadScenarioFile(sourceDir() + "/config/iae_antenna.yaml");
   for (MemberParams& m : s.members) m.refinement = refinement;
   s.integrator.threads = threads;
+  s.integrator.relaxation_steps = 0;
   return s;
 }
 

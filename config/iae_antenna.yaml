@@ -130,7 +130,10 @@ damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
 joints: {closing_time_s: 1.0, cables_take_up_slack: false}  # stowed ties and cables drawn in to their design length over 1 s (true: cables take up slack)
 gravity: {enabled: false}
-integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 5.0, threads: 0}
+# The stowed fold stores 608 J of strain energy (tube bands sheared by their crease gap): it is
+# relaxed by kinetic damping before t = 0 with the valves shut (103 steps, 56 J left), instead of
+# being released as a 25 m/s collapse of the crease rings (docs/VALIDATION.md 3).
+integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 5.0, threads: 0, relaxation_steps: 20000}
 output:
   frame_interval_s: 0.05
   history_interval_s: 0.005

@@ -128,15 +128,14 @@ TEST(AntennaDeployment, DISABLED_FoldedTorusAndTubesCarryNoPreStrain) {
   }
 }
 
-// Issue 6: through the contact-rich start (the stowed layers released, the tubes' crease rings
-// collapsing at up to 25 m/s in the first 0.3 ms, the torus and tubes pressurising) no node
-// passes through a triangle. Paper resolution, 0.05 s (2,900 steps). Measured: 0 crossings,
-// 160 fold-overs (crease-ring nodes through triangles of their own fold line, which contact
-// leaves to the penalty: proximity_list.hpp; 80 before the three joints were tied alike),
-// 0 filter impulses, energy balance error 0.8 %. The bound on fold-overs, 320, is twice that: a
-// count past it means the crease handling has changed. (Session 3, with the filter on crease pairs: 0 fold-overs, 3,298 impulses.
-// Refinement 4, 9,578 nodes, over its first 5 ms: docs/VALIDATION.md; 143 s of wall time, so a
-// documented run, not a unit test.)
+// Issue 6: through the contact-rich start (the stowed layers released, the torus and tubes
+// pressurising) no node passes through a triangle. Paper resolution, 0.05 s (2,838 steps), the
+// scenario as shipped (the stowed state relaxed first, integrator.relaxation_steps). Measured:
+// 0 crossings, 0 fold-overs, 0 filter impulses, energy balance error 1.6 %. Without the
+// relaxation: 0 crossings but 160 fold-overs (crease-ring nodes through triangles of their own
+// fold line as the stored 608 J collapse the crease rings at up to 25 m/s; proximity_list.hpp).
+// (Refinement 4, 9,578 nodes, over its first 5 ms, relaxed: 0 crossings, 0 fold-overs, 0.17 %;
+// 74 s of wall time, so a documented run, docs/VALIDATION.md, not a unit test.)
 
 TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
   DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
@@ -147,7 +146,7 @@ TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
   const State& st = s.state();
   ASSERT_FALSE(st.pause.paused) << st.pause.reason;
   EXPECT_EQ(st.contact.total_crossings, 0);
-  EXPECT_LE(st.contact.total_fold_overs, 320);
+  EXPECT_EQ(st.contact.total_fold_overs, 0);
   EXPECT_LT(st.energy.balance_relative_error, 0.05);
   std::printf("antenna 0.05 s: crossings %lld, fold-overs %lld, impulses %lld, impact-zone nodes %lld, energy balance %.3g\n",
               st.contact.total_crossings, st.contact.total_fold_overs, st.contact.total_collisions,
@@ -161,7 +160,7 @@ TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
 // with the residual gas in the relaxed volumes, and goes on without a crossing node.
 TEST(AntennaDeployment, InitialRelaxationSettlesTheStowedAntennaWithTheValvesShut) {
   const std::string file = std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml";
-  DeploymentSession plain(loadScenarioFile(file, {parseOverride("integrator.threads=1")}));
+  DeploymentSession plain(loadScenarioFile(file, {parseOverride("integrator.threads=1"), parseOverride("integrator.relaxation_steps=0")}));
   ASSERT_TRUE(plain.step());
   const double stowed_strain = plain.state().energy.strain;
   DeploymentSession s(loadScenarioFile(file, {parseOverride("integrator.threads=1"), parseOverride("integrator.relaxation_steps=20000"),
