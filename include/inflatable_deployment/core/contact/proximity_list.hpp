@@ -103,6 +103,9 @@ class ProximityList {
   /// @param max_skin_m  largest skin chosen from the motion [m] (> 0)
   ProximityList(const Triangles& triangles, const NodeNeighbours& neighbours, int num_nodes, double reach_m, double tolerance,
                 double cell_size_m, double max_skin_m);
+  /// Not copyable: it refers to its owner's NodeNeighbours.
+  ProximityList(const ProximityList&) = delete;
+  ProximityList& operator=(const ProximityList&) = delete;
 
   /// Makes the list valid for x (and for x_next, if given: the filter's step); rebuilds from x
   /// if some node is farther than skin / 2 from x_ref. `step_displacement_m` is the largest
