@@ -243,19 +243,21 @@ bool Simulator::advance(State& state, double dt) {
 
   // Sum, in fixed term order
   const int num_slots = static_cast<int>(slots_.size());
+  // (and the guard's count of non-finite totals in the same pass: an integer, so deterministic)
+  long long bad_forces = 0;
   {
     double* total = force_total_.data();
-#pragma omp parallel for schedule(static) if (n > 256)
+#pragma omp parallel for schedule(static) reduction(+ : bad_forces) if (n > 256)
     for (int i = 0; i < 3 * n; ++i) {
       double f = 0.0;
       for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
       total[i] = f;
+      if (!std::isfinite(f)) ++bad_forces;
     }
   }
 
   // Guard: NaN / Inf in a buffer
   const double* total = force_total_.data();
-  const double bad_forces = sum_(3 * n, [total](int i) { return std::isfinite(total[i]) ? 0.0 : 1.0; });
   bool energy_bad = false;
   for (const Slot& slot : slots_) energy_bad = energy_bad || !std::isfinite(slot.energy);
   if (bad_forces > 0 || energy_bad) {
@@ -286,7 +288,8 @@ bool Simulator::advance(State& state, double dt) {
   const char* fixed = m.node_fixed.data();
   const int* body_of = m.node_rigid_body.data();
   const double dt2 = dt * dt;
-#pragma omp parallel for schedule(static) if (n > 256)
+  long long bad_updates = 0;  // non-finite free-node positions (counted here, guarded below)
+#pragma omp parallel for schedule(static) reduction(+ : bad_updates) if (n > 256)
   for (int i = 0; i < n; ++i) {
     if (fixed[i]) {
       for (int j = 0; j < 3; ++j) xn[3 * i + j] = x[3 * i + j];
@@ -296,6 +299,7 @@ bool Simulator::advance(State& state, double dt) {
     for (int j = 0; j < 3; ++j) {
       const int k = 3 * i + j;
       xn[k] = (total[k] + 2.0 * a * x[k] - (a - b) * xp[k]) / (a + b);
+      if (!std::isfinite(xn[k])) ++bad_updates;
     }
   }
 
@@ -314,8 +318,10 @@ bool Simulator::advance(State& state, double dt) {
     body_potential += r.gravity_potential;
   }
 
-  // Guard: positions
-  const double bad_positions = sum_(3 * n, [xn](int i) { return std::isfinite(xn[i]) ? 0.0 : 1.0; });
+  // Guard: positions (the update counted its own; rigid bodies may have set their nodes since)
+  const double bad_positions = m.rigid_bodies.empty()
+                                   ? static_cast<double>(bad_updates)
+                                   : sum_(3 * n, [xn](int i) { return std::isfinite(xn[i]) ? 0.0 : 1.0; });
   if (bad_positions > 0) {
     std::ostringstream why;
     why.precision(9);
@@ -368,18 +374,18 @@ bool Simulator::advance(State& state, double dt) {
   });
   double mass_damping_work = 0.0, mass_damping_half = 0.0;
   if (m.scenario.damping.mass_proportional_ratio != 0.0) {
-    mass_damping_work = sum_(n, [&](int i) {
-      if (fixed[i] || body_of[i] >= 0) return 0.0;
-      double s = 0.0;
-      for (int j = 0; j < 3; ++j) s += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - xp[3 * i + j]);
-      return -damping[i] * s / (4.0 * dt);
+    const std::pair<double, double> works = sum_.pair(n, [&](int i, double& whole, double& half) {
+      if (fixed[i] || body_of[i] >= 0) return;
+      double s = 0.0, h = 0.0;
+      for (int j = 0; j < 3; ++j) {
+        s += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - xp[3 * i + j]);
+        h += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - x[3 * i + j]);
+      }
+      whole = -damping[i] * s / (4.0 * dt);
+      half = -damping[i] * h / (4.0 * dt);
     });
-    mass_damping_half = sum_(n, [&](int i) {
-      if (fixed[i] || body_of[i] >= 0) return 0.0;
-      double s = 0.0;
-      for (int j = 0; j < 3; ++j) s += (xn[3 * i + j] - xp[3 * i + j]) * (xn[3 * i + j] - x[3 * i + j]);
-      return -damping[i] * s / (4.0 * dt);
-    });
+    mass_damping_work = works.first;
+    mass_damping_half = works.second;
   }
 
   // Books by kind
@@ -400,8 +406,11 @@ bool Simulator::advance(State& state, double dt) {
       continue;
     }
     const double* f = slot.force.data();
-    const double centred = sum_(3 * n, [&](int k) { return 0.5 * f[k] * (xn[k] - xp[k]); });
-    const double half = sum_(3 * n, [&](int k) { return 0.5 * f[k] * (xn[k] - x[k]); });
+    const std::pair<double, double> works = sum_.pair(3 * n, [&](int k, double& whole, double& last_half) {
+      whole = 0.5 * f[k] * (xn[k] - xp[k]);
+      last_half = 0.5 * f[k] * (xn[k] - x[k]);
+    });
+    const double centred = works.first, half = works.second;
     if (kind == ForceKind::External) {
       e.external_work_sum += centred;
       external_half += half;

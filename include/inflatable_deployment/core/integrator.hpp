@@ -15,6 +15,7 @@
 /// stiffening), which the safety factor (0.9 by default) covers.
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "inflatable_deployment/core/model.hpp"
@@ -50,7 +51,7 @@ TimeStepChoice chooseTimeStep(const IntegratorParams& params, const StableStepEs
 class ChunkedSum {
  public:
   static constexpr int kChunk = 1024;
-  void reserve(int n) { partial_.resize(static_cast<size_t>(n / kChunk + 1)); }
+  void reserve(int n) { partial_.resize(static_cast<size_t>(2 * (n / kChunk + 1))); }
   template <typename F>
   double operator()(int n, F f) {
     const int chunks = (n + kChunk - 1) / kChunk;
@@ -65,6 +66,33 @@ class ChunkedSum {
     }
     double total = 0.0;
     for (int c = 0; c < chunks; ++c) total += partial[c];
+    return total;
+  }
+  /// Two sums in one pass: f(i, a, b) sets a and b for item i; returns (sum a, sum b), each
+  /// bit-identical to its own operator() (same chunks, same order).
+  template <typename F>
+  std::pair<double, double> pair(int n, F f) {
+    const int chunks = (n + kChunk - 1) / kChunk;
+    if (static_cast<int>(partial_.size()) < 2 * chunks) partial_.resize(static_cast<size_t>(2 * chunks));
+    double* partial = partial_.data();
+#pragma omp parallel for schedule(static) if (chunks > 1)
+    for (int c = 0; c < chunks; ++c) {
+      const int end = std::min(n, (c + 1) * kChunk);
+      double s0 = 0.0, s1 = 0.0;
+      for (int i = c * kChunk; i < end; ++i) {
+        double a = 0.0, b = 0.0;
+        f(i, a, b);
+        s0 += a;
+        s1 += b;
+      }
+      partial[2 * c] = s0;
+      partial[2 * c + 1] = s1;
+    }
+    std::pair<double, double> total(0.0, 0.0);
+    for (int c = 0; c < chunks; ++c) {
+      total.first += partial[2 * c];
+      total.second += partial[2 * c + 1];
+    }
     return total;
   }
 
