@@ -41,8 +41,7 @@ CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::Vector
       thickness_(thickness_m),
       impact_zones_(impact_zones),
       num_nodes_(static_cast<int>(inverse_mass.size())),
-      neighbours_(triangles, static_cast<int>(inverse_mass.size())),
-      own_list_(triangles, neighbours_, static_cast<int>(inverse_mass.size()), 0.0, 0.0, cell_size_m, 0.5 * cell_size_m) {
+      cell_size_(cell_size_m) {
   normal_start_.resize(3, triangles_.cols());
   normal_end_.resize(3, triangles_.cols());
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
@@ -82,18 +81,12 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
-      const Vec3 a0 = x.col(a), a1 = xn.col(a);
       for (int e = list.begin(a); e < list.end(a); ++e) {
         // A fold-over (across one edge of the node's own triangles) or a crease pair, left to
         // the penalty (counted by ContactTerm), see collision_filter.hpp.
-        if (list.foldOver(e) || list.crease(e)) continue;
+        if (list.penaltyOnly(e)) continue;
         const int t = list.triangle(e);
-        const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-        // Side at both ends (each with its own normal): no change of side, no crossing.
-        const double h0 = normal_start_.col(t).dot(a0 - x.col(i)), h1 = normal_end_.col(t).dot(a1 - xn.col(i));
-        if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
-        if (!nodeCrossesTriangle(a0, x.col(i), x.col(j), x.col(k), a1, xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
-        s.collisions.push_back(makeCollision(x, a, t));
+        if (passesThrough(x, xn, a, t, normal_start_.col(t), normal_end_.col(t))) s.collisions.push_back(makeCollision(x, a, t));
       }
     }
   }
@@ -108,22 +101,27 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, co
   const std::size_t capacity = found_.capacity();
   for (int a = 0; a < num_nodes_; ++a) {
     for (int e = list.begin(a); e < list.end(a); ++e) {
-      if (list.foldOver(e) || list.crease(e)) continue;
+      if (list.penaltyOnly(e)) continue;
       const int t = list.triangle(e);
       const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
       if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||
             dirty_[static_cast<std::size_t>(k)])) {
         continue;
       }
-      const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
+      // x is the detection's (its normals hold); x_next has moved since: its normal afresh.
       const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
-      const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
-      if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) continue;
-      if (!nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0)) continue;
-      found_.push_back(makeCollision(x, a, t));
+      if (passesThrough(x, xn, a, t, normal_start_.col(t), n1)) found_.push_back(makeCollision(x, a, t));
     }
   }
   if (found_.capacity() != capacity) ++growths_;
+}
+
+bool CollisionFilter::passesThrough(const Positions& x, const Positions& xn, int a, int t, const Vec3& n0, const Vec3& n1) const {
+  const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+  // Side at both ends (each with its own normal): no change of side, no crossing.
+  const double h0 = n0.dot(x.col(a) - x.col(i)), h1 = n1.dot(xn.col(a) - xn.col(i));
+  if (!(h0 != 0.0) || (h0 > 0.0 && h1 > 0.0) || (h0 < 0.0 && h1 < 0.0)) return false;
+  return nodeCrossesTriangle(x.col(a), x.col(i), x.col(j), x.col(k), xn.col(a), xn.col(i), xn.col(j), xn.col(k), 0.0);
 }
 
 bool CollisionFilter::impulse(const Collision& c, Positions& xn) const {
@@ -205,7 +203,14 @@ int CollisionFilter::zonePass(const Positions& x, Positions& xn, bool* grew) {
   return moved;
 }
 
-CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) { return apply(x, xn, own_list_); }
+CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn) {
+  if (!own_list_) {  // a filter on its own (ContactTerm's shares the penalty's list instead)
+    neighbours_ = std::make_unique<NodeNeighbours>(triangles_, num_nodes_);
+    own_list_ = std::make_unique<ProximityList>(triangles_, *neighbours_, num_nodes_, 0.0, 0.0, cell_size_, 0.5 * cell_size_);
+    ++growths_;
+  }
+  return apply(x, xn, *own_list_);
+}
 
 CollisionFilterReport CollisionFilter::apply(const Positions& x, Positions& xn, ProximityList& list) {
   if (list.numNodes() != num_nodes_) throw std::logic_error("CollisionFilter: the proximity list has another node count");

@@ -239,7 +239,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
                      nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
                                          previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
             inverted = true;
-            if (list_.foldOver(e) || list_.crease(e)) {
+            if (list_.penaltyOnly(e)) {
               folded_over = true;
             } else {
               crossed = true;

@@ -48,6 +48,7 @@
 /// (simulator.cpp): an inelastic collision dissipates energy, and the balance accounts for it.
 /// Allocation: buffers grow in the first steps only.
 
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -90,9 +91,7 @@ class CollisionFilter {
   CollisionFilterReport apply(const Positions& x, Positions& x_next, ProximityList& list);
 
   /// Number of times a buffer had to grow.
-  long long bufferGrowths() const { return growths_ + own_list_.bufferGrowths(); }
-  /// Rebuilds of the filter's own list (a shared list counts its own).
-  long long listRebuilds() const { return own_list_.rebuilds(); }
+  long long bufferGrowths() const { return growths_ + (own_list_ ? own_list_->bufferGrowths() : 0); }
 
  private:
   struct Collision {
@@ -110,6 +109,9 @@ class CollisionFilter {
   void detect(const Positions& x, const Positions& x_next, ProximityList& list);
   /// The list's pairs with a node marked in dirty_ only (the passes after impulses).
   void testCandidates(const Positions& x, const Positions& x_next, const ProximityList& list);
+  /// Node a passes through triangle t moving linearly from x to x_next: its signed distance
+  /// (area normals n0 at x, n1 at x_next) changes sign and nodeCrossesTriangle() confirms it.
+  bool passesThrough(const Positions& x, const Positions& x_next, int a, int t, const Vec3& n0, const Vec3& n1) const;
   bool impulse(const Collision& c, Positions& x_next) const;
   int zonePass(const Positions& x, Positions& x_next, bool* grew);
   Collision makeCollision(const Positions& x, int node, int triangle) const;
@@ -120,8 +122,9 @@ class CollisionFilter {
   double thickness_ = 0.0;
   bool impact_zones_ = true;
   int num_nodes_ = 0;
-  NodeNeighbours neighbours_;
-  ProximityList own_list_;           ///< used by apply(x, x_next)
+  std::unique_ptr<NodeNeighbours> neighbours_;  ///< of own_list_ (built with it)
+  std::unique_ptr<ProximityList> own_list_;     ///< built by the first apply(x, x_next) only
+  double cell_size_ = 0.0;                      ///< own_list_'s hash cell [m]
   Eigen::Matrix3Xd normal_start_, normal_end_;  ///< area normals of each triangle at x and x_next [m^2]
   std::vector<ThreadScratch> scratch_;
   std::vector<Collision> found_;     ///< collisions of the last detection, in node order

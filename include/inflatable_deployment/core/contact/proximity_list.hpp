@@ -130,6 +130,9 @@ class ProximityList {
   bool foldOver(int e) const { return kind_[static_cast<std::size_t>(e)] == kFoldOverPair; }
   /// True if entry e is a crease pair (ContactExclusions::crease) and not a fold-over.
   bool crease(int e) const { return kind_[static_cast<std::size_t>(e)] == kCreasePair; }
+  /// True if entry e is a fold-over or a crease pair: left to the penalty, skipped by the
+  /// collision filter, its crossings counted as fold-overs.
+  bool penaltyOnly(int e) const { return kind_[static_cast<std::size_t>(e)] != 0; }
   int size() const { return begin_.empty() ? 0 : begin_.back(); }
   double skin() const { return skin_; }
   long long rebuilds() const { return rebuilds_; }
