@@ -32,33 +32,31 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
   }
   if (!assembly.ties.empty()) {
     e.joint.assign(static_cast<std::size_t>(num_nodes), -1);
+    // Code 2 x joint + side of each tie's two ends, joints numbered in order of appearance.
     std::vector<std::string> joints;
+    std::vector<int> code_a(assembly.ties.size());
+    for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
+      const auto it = std::find(joints.begin(), joints.end(), assembly.ties[t].joint);
+      code_a[t] = 2 * static_cast<int>(it - joints.begin());
+      if (it == joints.end()) joints.push_back(assembly.ties[t].joint);
+    }
     auto mark = [&](int n, int code) {
+      if (n >= 0 && n < num_nodes && e.joint[static_cast<std::size_t>(n)] < 0) e.joint[static_cast<std::size_t>(n)] = code;
+    };
+    auto markNeighbours = [&](int n, int code) {
       if (n < 0 || n >= num_nodes) return;
-      auto set = [&](int m) {
-        if (e.joint[static_cast<std::size_t>(m)] < 0) e.joint[static_cast<std::size_t>(m)] = code;
-      };
-      set(n);
       for (int q = neighbours.begin[static_cast<std::size_t>(n)]; q < neighbours.begin[static_cast<std::size_t>(n) + 1]; ++q) {
-        set(neighbours.nodes[static_cast<std::size_t>(q)]);
+        mark(neighbours.nodes[static_cast<std::size_t>(q)], code);
       }
     };
     // The tied nodes first (both sides), then their neighbours: a tied node keeps its own side.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (const Tie& tie : assembly.ties) {
-        auto it = std::find(joints.begin(), joints.end(), tie.joint);
-        const int index = static_cast<int>(it - joints.begin());
-        if (it == joints.end()) joints.push_back(tie.joint);
-        if (pass == 0) {
-          if (tie.node_a >= 0 && tie.node_a < num_nodes && e.joint[static_cast<std::size_t>(tie.node_a)] < 0)
-            e.joint[static_cast<std::size_t>(tie.node_a)] = 2 * index;
-          if (tie.node_b >= 0 && tie.node_b < num_nodes && e.joint[static_cast<std::size_t>(tie.node_b)] < 0)
-            e.joint[static_cast<std::size_t>(tie.node_b)] = 2 * index + 1;
-        } else {
-          mark(tie.node_a, 2 * index);
-          mark(tie.node_b, 2 * index + 1);
-        }
-      }
+    for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
+      mark(assembly.ties[t].node_a, code_a[t]);
+      mark(assembly.ties[t].node_b, code_a[t] + 1);
+    }
+    for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
+      markNeighbours(assembly.ties[t].node_a, code_a[t]);
+      markNeighbours(assembly.ties[t].node_b, code_a[t] + 1);
     }
   }
   return e;
