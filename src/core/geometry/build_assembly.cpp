@@ -112,9 +112,17 @@ int appendMember(Assembly& as, const MemberParams& m, const MemberGeometry& g) {
   return member;
 }
 
-/// Nearest node of `member` to point x in the unstressed configuration.
-int nearestNode(const Assembly& as, int member, const Vec3& x) {
+/// The node of `member` nearest to node `id` in the unstressed configuration, the partner of a
+/// joint tie or a cable. Nodes equidistant to 1e-9 m (a symmetric layout: the tube ring and the
+/// torus section are symmetric about the tube's radial plane) are told apart by the stowed
+/// distance, the nearer taken, so that symmetric joints are linked alike and a link starts as
+/// short as the fold allows. (Left to round-off, tube_1's two equidistant nodes went to the far
+/// side of the flattened torus section: four of its ties drew 0.40-0.47 m in over
+/// joints.closing_time_s against two for the other tubes, and pulled the torus's ring 0 in until
+/// segments 23-21 collapsed.)
+int nearestNode(const Assembly& as, int member, int id) {
   const MemberMesh& mm = as.members[static_cast<size_t>(member)];
+  const Vec3 x = as.unstressed.col(id), stowed = as.folded.col(id);
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (int i = mm.first_node; i < mm.first_node + mm.num_nodes; ++i) {
@@ -124,7 +132,13 @@ int nearestNode(const Assembly& as, int member, const Vec3& x) {
       best = i;
     }
   }
-  return best;
+  const double reach = std::sqrt(best_d) + 1e-9;
+  int other = best;
+  for (int i = mm.first_node; i < mm.first_node + mm.num_nodes; ++i) {
+    if ((as.unstressed.col(i) - x).norm() > reach) continue;
+    if ((as.folded.col(i) - stowed).norm() < (as.folded.col(other) - stowed).norm()) other = i;
+  }
+  return other;
 }
 
 void attachRigidBodies(const Scenario& sc, Assembly& as) {
@@ -259,26 +273,13 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     if (m.type == MemberType::Lens) index[&m] = appendMember(as, m, g_lens);
   }
   const int torus_member = index[torus];
-  // Joints: fixed round bases, tube-top ties to the torus, joint frames. Each tube-top node is
-  // tied to the torus node nearest to it unstressed; nodes equidistant from two torus nodes (to
-  // 1e-9 m: the tube ring and the torus section are symmetric about the tube's radial plane)
-  // take the one nearer in the stowed configuration, so all three joints are tied alike. (Left to
-  // round-off, tube_1's two equidistant nodes went to the far side of the flattened torus
-  // section: four of its ties drew 0.40-0.47 m in over joints.closing_time_s against two for the
-  // other tubes, and pulled the torus's ring 0 in until segments 23-21 collapsed.)
+  // Joints: fixed round bases, tube-top ties to the torus, joint frames.
   for (const MemberParams* t : tubes) {
     const MemberMesh& mm = as.members[static_cast<size_t>(index[t])];
     for (int id : mm.rings.front()) as.fixed_nodes.push_back(id);
     const std::string joint = t->name + "_torus";
     for (int id : mm.rings.back()) {
-      const int nearest = nearestNode(as, torus_member, as.unstressed.col(id));
-      const double reach = (as.unstressed.col(id) - as.unstressed.col(nearest)).norm() + 1e-9;
-      const MemberMesh& torus_mesh = as.members[static_cast<size_t>(torus_member)];
-      int other = nearest;
-      for (int candidate = torus_mesh.first_node; candidate < torus_mesh.first_node + torus_mesh.num_nodes; ++candidate) {
-        if ((as.unstressed.col(id) - as.unstressed.col(candidate)).norm() > reach) continue;
-        if ((as.folded.col(id) - as.folded.col(candidate)).norm() < (as.folded.col(id) - as.folded.col(other)).norm()) other = candidate;
-      }
+      const int other = nearestNode(as, torus_member, id);
       as.ties.push_back(Tie{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), joint});
     }
     as.joints.push_back(JointFrame{t->name + "_base", mm.rings.front(), mm.rings[1]});
@@ -289,7 +290,7 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   const IndexList& rim = lm.rings[static_cast<size_t>(geometry::lensRingCount(*lens))];
   const double area = 0.25 * kPi * sc.cable_material.diameter_m * sc.cable_material.diameter_m;
   for (int id : rim) {
-    const int other = nearestNode(as, torus_member, as.unstressed.col(id));
+    const int other = nearestNode(as, torus_member, id);
     as.cables.push_back(CableElement{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), area,
                                      sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
   }
