@@ -62,6 +62,39 @@ GasPassage link(double area_m2, bool initially_open) {
   return passage;
 }
 
+/// What runStiffSteps() saw.
+struct StiffRun {
+  int most_substeps = 0;         ///< largest sub-step count of one step
+  int implicit_substeps = 0;     ///< backward-Euler sub-steps, summed
+  int newton_iterations = 0;     ///< summed
+  std::vector<double> history;   ///< pressure of the watched compartment after each step [Pa]
+  double energy0 = 0.0;          ///< total internal energy at the start [J]
+  int num_colors = 0;            ///< colours of the backward-Euler Jacobian (0 if never used)
+};
+
+/// `steps` gas steps of dt on rigid tanks (passages updated before each), checking that no gas
+/// mass turns non-positive and that total mass and energy stay within `conservation` (relative)
+/// of the start; `state` ends at the last step.
+StiffRun runStiffSteps(const GasModel& model, State& state, int steps, double dt, size_t watched, double conservation) {
+  StiffRun run;
+  const double mass0 = sum(state.compartment_gas_mass);
+  run.energy0 = sum(state.compartment_internal_energy);
+  GasWorkspace workspace;
+  for (int step = 0; step < steps; ++step) {
+    updatePassages(model, Positions(3, 0), step * dt, state);
+    const GasStepReport report = advanceGas(model, state, dt, workspace);
+    run.most_substeps = std::max(run.most_substeps, report.substeps);
+    run.implicit_substeps += report.implicit_substeps;
+    run.newton_iterations += report.newton_iterations;
+    run.history.push_back(state.compartment_pressure[watched]);
+    for (double m : state.compartment_gas_mass) EXPECT_GT(m, 0.0) << "step " << step;
+  }
+  EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, conservation * mass0);
+  EXPECT_NEAR(sum(state.compartment_internal_energy), run.energy0, conservation * run.energy0);
+  run.num_colors = workspace.num_colors;
+  return run;
+}
+
 /// Largest |a[i] / b[i] - 1| over i >= first (the histories of two integrators).
 double worstRelativeDifference(const std::vector<double>& a, const std::vector<double>& b, size_t first) {
   double worst = 0.0;
@@ -189,45 +222,29 @@ TEST(GasNetwork, VeryStiffStepsTakeBackwardEulerConservativelyAndMatchRK4) {
   // the default switch (implicit_above_substeps = 16) each step is one backward-Euler step. Both
   // reach the closed-form equilibrium, conserve mass and energy to round-off and agree once the
   // first-order transient (a few steps of 1.7e-5 s) has passed.
-  auto run = [](int implicit_above, int* most, int* implicit, std::vector<double>* history) {
+  auto run = [](int implicit_above) {
     GasModel model = rigidNetwork(2);
     model.passages.push_back(link(5e-4, true));
     model.implicit_above_substeps = implicit_above;
     State state = initialState(model);
     fill(model, state, 0, 5e-8, 2e4, 300.0);
     fill(model, state, 1, 5e-8, 2e2, 300.0);
-    const double mass0 = sum(state.compartment_gas_mass);
-    const double energy0 = sum(state.compartment_internal_energy);
-    GasWorkspace workspace;
-    *most = 0;
-    *implicit = 0;
-    for (int step = 0; step < 200; ++step) {
-      updatePassages(model, Positions(3, 0), step * 1.7e-5, state);
-      const GasStepReport report = advanceGas(model, state, 1.7e-5, workspace);
-      *most = std::max(*most, report.substeps);
-      *implicit += report.implicit_substeps;
-      history->push_back(state.compartment_pressure[1]);
-      EXPECT_GT(state.compartment_gas_mass[1], 0.0);
-    }
-    EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, 1e-13 * mass0);
-    EXPECT_NEAR(sum(state.compartment_internal_energy), energy0, 1e-13 * energy0);
-    const double expected = (1.4 - 1.0) * energy0 / 1e-7;
+    const StiffRun r = runStiffSteps(model, state, 200, 1.7e-5, 1, 1e-13);
+    const double expected = (1.4 - 1.0) * r.energy0 / 1e-7;
     EXPECT_NEAR(state.compartment_pressure[0], expected, 1e-6 * expected);
     EXPECT_NEAR(state.compartment_pressure[1], expected, 1e-6 * expected);
+    return r;
   };
-  int rk4_most = 0, rk4_implicit = 0, be_most = 0, be_implicit = 0;
-  std::vector<double> rk4, be;
-  run(0, &rk4_most, &rk4_implicit, &rk4);
-  run(16, &be_most, &be_implicit, &be);
-  EXPECT_GT(rk4_most, 100);
-  EXPECT_EQ(rk4_implicit, 0);
-  EXPECT_LE(be_most, 16);
-  EXPECT_GT(be_implicit, 0);
-  const double worst_late = worstRelativeDifference(be, rk4, 10);
+  const StiffRun rk4 = run(0), be = run(16);
+  EXPECT_GT(rk4.most_substeps, 100);
+  EXPECT_EQ(rk4.implicit_substeps, 0);
+  EXPECT_LE(be.most_substeps, 16);
+  EXPECT_GT(be.implicit_substeps, 0);
+  const double worst_late = worstRelativeDifference(be.history, rk4.history, 10);
   EXPECT_LT(worst_late, 1e-6);
   std::printf("[ figures  ] very stiff two-tank: RK4 at most %d sub-steps per step; backward Euler at most %d "
               "(%d implicit in 200 steps); after 10 steps |P_BE / P_RK4 - 1| <= %.2e; at step 1 %.3g vs %.3g Pa\n",
-              rk4_most, be_most, be_implicit, worst_late, be[0], rk4[0]);
+              rk4.most_substeps, be.most_substeps, be.implicit_substeps, worst_late, be.history[0], rk4.history[0]);
 }
 
 // A ring of 24 stiff tanks, like the folded torus's compartments: the backward-Euler Jacobian
@@ -238,7 +255,7 @@ TEST(GasNetwork, VeryStiffStepsTakeBackwardEulerConservativelyAndMatchRK4) {
 // 1e-4 m^2 between 5e-8 m^3 tanks, 1.7e-5 s steps: RK4 needs tens of sub-steps per step).
 TEST(GasNetwork, ColouredJacobianOnARingMatchesRK4) {
   constexpr int kTanks = 24;
-  auto run = [](int implicit_above, int* implicit, int* newton, std::vector<double>* history) {
+  auto run = [](int implicit_above) {
     GasModel model = rigidNetwork(kTanks);
     for (int j = 0; j < kTanks; ++j) {
       GasPassage passage = link(1e-4, true);
@@ -249,37 +266,23 @@ TEST(GasNetwork, ColouredJacobianOnARingMatchesRK4) {
     model.implicit_above_substeps = implicit_above;
     State state = initialState(model);
     for (int j = 0; j < kTanks; ++j) fill(model, state, j, 5e-8, j == 0 ? 2e4 : 2e2 + 10.0 * j, 300.0);
-    const double mass0 = sum(state.compartment_gas_mass);
-    const double energy0 = sum(state.compartment_internal_energy);
-    GasWorkspace workspace;
-    *implicit = 0;
-    *newton = 0;
-    for (int step = 0; step < 400; ++step) {
-      updatePassages(model, Positions(3, 0), step * 1.7e-5, state);
-      const GasStepReport report = advanceGas(model, state, 1.7e-5, workspace);
-      *implicit += report.implicit_substeps;
-      *newton += report.newton_iterations;
-      history->push_back(state.compartment_pressure[12]);  // across the ring from the full tank
-    }
-    // Round-off of 400 steps of 24 tanks' flows (RK4: up to ~100 sub-steps each): 1e-11.
-    EXPECT_NEAR(sum(state.compartment_gas_mass), mass0, 1e-11 * mass0);
-    EXPECT_NEAR(sum(state.compartment_internal_energy), energy0, 1e-11 * energy0);
+    // Watched: tank 12, across the ring from the full tank. Round-off of 400 steps of 24 tanks'
+    // flows (RK4: up to ~100 sub-steps each): 1e-11.
+    const StiffRun r = runStiffSteps(model, state, 400, 1.7e-5, 12, 1e-11);
     if (implicit_above > 0) {
-      EXPECT_EQ(workspace.num_colors, 3);
+      EXPECT_EQ(r.num_colors, 3);
     }
-    const double expected = (1.4 - 1.0) * energy0 / (kTanks * 5e-8);
+    const double expected = (1.4 - 1.0) * r.energy0 / (kTanks * 5e-8);
     for (int j = 0; j < kTanks; ++j) EXPECT_NEAR(state.compartment_pressure[j], expected, 1e-5 * expected) << "tank " << j;
+    return r;
   };
-  int rk4_implicit = 0, rk4_newton = 0, be_implicit = 0, be_newton = 0;
-  std::vector<double> rk4, be;
-  run(0, &rk4_implicit, &rk4_newton, &rk4);
-  run(16, &be_implicit, &be_newton, &be);
-  EXPECT_EQ(rk4_implicit, 0);
-  EXPECT_GT(be_implicit, 0);
-  const double worst_late = worstRelativeDifference(be, rk4, 40);
+  const StiffRun rk4 = run(0), be = run(16);
+  EXPECT_EQ(rk4.implicit_substeps, 0);
+  EXPECT_GT(be.implicit_substeps, 0);
+  const double worst_late = worstRelativeDifference(be.history, rk4.history, 40);
   EXPECT_LT(worst_late, 1e-6);
   std::printf("[ figures  ] ring of 24 stiff tanks: %d backward-Euler steps, %d Newton iterations; after 40 steps "
-              "|P_BE / P_RK4 - 1| <= %.2e\n", be_implicit, be_newton, worst_late);
+              "|P_BE / P_RK4 - 1| <= %.2e\n", be.implicit_substeps, be.newton_iterations, worst_late);
 }
 
 TEST(GasNetwork, StepAveragedFlowsAccountForTheMassChange) {
