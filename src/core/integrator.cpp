@@ -29,14 +29,17 @@ StableStepEstimate estimateStableTimeStep(const Model& model) {
   for (int t = 0; t < mem.triangle_rest_area.size(); ++t) {
     out.membrane_s = std::min(out.membrane_s, kMembraneCourant * mem.triangle_min_altitude(t) / mem.triangle_wave_speed(t));
   }
-  // Bars: Gershgorin over the free nodes
+  // Bars: Gershgorin over the free nodes a bar ends at, their membrane edges' rows included (a
+  // tie is as stiff as the membrane around its node: without that row a tied tube-tip node of the
+  // antenna oscillated beyond the limit and grew over 200 steps).
   Eigen::VectorXd row = Eigen::VectorXd::Zero(model.numNodes());
   addBarRows(model.cables, row);
   addBarRows(model.ties, row);
   double omega_b2 = 0.0;
   for (int i = 0; i < model.numNodes(); ++i) {
     if (model.node_fixed[i] || row(i) <= 0) continue;
-    omega_b2 = std::max(omega_b2, row(i) / model.node_mass(i));
+    const double membrane_row = mem.node_edge_stiffness.size() > i ? 2.0 * mem.node_edge_stiffness(i) : 0.0;
+    omega_b2 = std::max(omega_b2, (row(i) + membrane_row) / model.node_mass(i));
   }
   out.bars_s = omega_b2 > 0 ? 2.0 / std::sqrt(omega_b2) : kInf;
   // Together, then damping

@@ -204,8 +204,9 @@ void buildTies(const Assembly& assembly, const ModelOptions& options, Model& mod
     model.ties.bar_node.col(i) << tie.node_a, tie.node_b;
     model.ties.bar_rest_length(i) = tie.rest_length_m;
     model.ties.bar_axial_stiffness(i) = k;
-    model.ties.bar_folded_excess(i) =
-        std::max(0.0, (assembly.folded.col(tie.node_a) - assembly.folded.col(tie.node_b)).norm() - tie.rest_length_m);
+    // Signed for a bilateral tie: one stowed shorter than its design length starts unstressed too
+    // (a 1 cm mismatch of a tie as stiff as its membrane, ~6e7 N/m, would hold 4 kJ).
+    model.ties.bar_folded_excess(i) = (assembly.folded.col(tie.node_a) - assembly.folded.col(tie.node_b)).norm() - tie.rest_length_m;
   }
 }
 

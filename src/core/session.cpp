@@ -85,7 +85,7 @@ void DeploymentSession::relax() {
     const double kinetic = state_.energy.kinetic;
     if (kinetic < previous) {
       ++peaks;
-      state_.node_position_prev = state_.node_position;
+      state_.node_position = state_.node_position_prev;  // back one step, nearer the peak (a peak reset at the later step pumped a tied node's near-limit mode)
       state_.node_velocity.setZero();
       if (previous < p.relaxation_tolerance * std::max(std::abs(state_.energy.strain), 1e-12)) {
         converged = true;

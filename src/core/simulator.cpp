@@ -396,6 +396,7 @@ bool Simulator::advance(State& state, double dt) {
   for (const Slot& slot : slots_) {
     const ForceKind kind = slot.term->kind();
     if (kind == ForceKind::Conservative) {
+      e.external_work_sum += slot.term->drivenWork();  // complete through t: no half-step share
       if (slot.book == 0) {
         strain += slot.energy;
       } else if (slot.book == 1) {

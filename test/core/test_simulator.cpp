@@ -311,6 +311,40 @@ TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   EXPECT_LT(worst, 1e-2);
 }
 
+TEST(Simulator, ClosingTieWorkIsBookedAsExternalWork) {
+  // A tie stowed 25 % longer than its design length, drawn in over joints.closing_time_s (1500
+  // steps), pulls two corners of a sheet together: the mechanism does work U(x, t) - U(x, t_prev)
+  // at each step. Booked, the energy it put in (28 J) is found as strain and motion to 2 % and the
+  // balance closes to 1 % at the end (the split is first order in dt: up to 37 % relative error in
+  // the first steps, on energies of 1e-4 J, 9 % at step 100, 0.9 % at the end); unbooked, the whole work would be missing.
+  Scenario s = filmScenario();
+  s.membrane.wrinkling = false;
+  s.integrator.safety_factor = 0.25;
+  Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
+  Tie tie;
+  tie.node_a = 0;
+  tie.node_b = 24;
+  tie.rest_length_m = 0.8 * (a.unstressed.col(24) - a.unstressed.col(0)).norm();
+  a.ties.push_back(tie);
+  const double dt = 0.25 * estimateStableTimeStep(buildModel(s, a)).limit_s;
+  s.joints.closing_time_s = 1500 * dt;
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  sim.reset(state);
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    worst = std::max(worst, state.energy.balance_relative_error);
+  }
+  const EnergyState& e = state.energy;
+  std::printf("closing tie: external work %.4g J, kinetic %.4g J, strain %.4g J, dissipated %.4g J, max balance error %.3g\n",
+              e.external_work, e.kinetic, e.strain, e.dissipated, worst);
+  EXPECT_GT(e.external_work, 10.0);
+  EXPECT_NEAR(e.kinetic + e.strain + e.dissipated, e.external_work, 0.02 * e.external_work);
+  EXPECT_LT(e.balance_relative_error, 1e-2);
+  EXPECT_LT(worst, 0.5);  // the first steps (1e-4 J): the first-order split's lag dominates
+}
+
 TEST(Simulator, RigidBodyClusterConservesMomentumAndStaysRigid) {
   Scenario s = filmScenario();
 

@@ -7,6 +7,8 @@
 /// - Conservative: the term reports its potential energy; it enters the balance as potential.
 /// - External: the Simulator integrates its work sum f . (x(t+dt) - x(t-dt)) / 2.
 /// - Dissipative: same work integral, booked (negated) as dissipated energy.
+/// A Conservative term whose potential depends on time (a mechanism drawing lines in) reports the
+/// work that change did at fixed positions through drivenWork(); it is booked as external work.
 
 #include "inflatable_deployment/core/state.hpp"
 #include "inflatable_deployment/core/types.hpp"
@@ -37,6 +39,10 @@ class ForceTerm {
   /// Writes this term's nodal forces [N] into `force` (3 x num_nodes, zeroed by the caller).
   /// Returns the term's potential energy [J] (Conservative terms; others return 0).
   virtual double compute(StepContext& ctx, Forces& force) = 0;
+  /// Conservative terms with a time-dependent potential U(x, t): U(x_t, t) - U(x_t, t_prev) of the
+  /// last compute() [J], the work the driving mechanism did on the structure since the previous
+  /// compute (0 on the first). The Simulator books it as external work. Default: 0.
+  virtual double drivenWork() const { return 0.0; }
   /// After positions were updated to x(t+dt) (e.g. volumes for the next gas step). Default: nothing.
   virtual void finish(StepContext& /*ctx*/) {}
   /// True if filterUpdate() may change the update (the Simulator then keeps a copy to book it).

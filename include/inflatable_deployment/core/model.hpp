@@ -41,7 +41,7 @@ struct BarModel {
   Eigen::Matrix2Xi bar_node;                ///< end nodes 2 x num_bars
   Eigen::VectorXd bar_rest_length;          ///< L0 [m] (num_bars)
   Eigen::VectorXd bar_axial_stiffness;      ///< k = E A / L0 (cables) or the tie stiffness [N/m] (num_bars)
-  Eigen::VectorXd bar_folded_excess;        ///< max(0, folded length - L0) [m] (num_bars), drawn in over closing_time_s
+  Eigen::VectorXd bar_folded_excess;        ///< folded length - L0 [m] (num_bars; cables: max(0, .)), closed over closing_time_s
   double closing_time_s = 0.0;              ///< JointParams::closing_time_s [s]
   bool take_up_slack = false;               ///< JointParams::cables_take_up_slack (cables only)
   int numBars() const { return static_cast<int>(bar_node.cols()); }

@@ -18,7 +18,7 @@ struct EnergyState {
   double kinetic = 0.0;          ///< sum 1/2 m v^2 [J]
   double strain = 0.0;           ///< membrane + cable + tie strain energy [J]
   double contact = 0.0;          ///< penalty energy of active contacts [J]
-  double external_work = 0.0;    ///< cumulative work of pressure, hinges, gravity, valves' loads [J]
+  double external_work = 0.0;    ///< cumulative work of pressure, hinges, gravity, valves' loads and the joints' closing mechanism [J]
   double dissipated = 0.0;       ///< cumulative energy removed by damping (>= 0) [J]
   double initial = 0.0;          ///< kinetic + potential at t = 0 [J]
   double gas_internal = 0.0;     ///< sum of U_j of the gas [J] (reported, outside the balance)

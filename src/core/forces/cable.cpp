@@ -8,22 +8,24 @@ namespace core {
 
 namespace {
 
-/// Force of one bar a-b of rest length `rest` [m] and stiffness k [N/m] added to `force`; its
-/// elastic energy [J]. A tension-only bar (or one of zero length) shorter than `rest` does nothing.
-double addBarForce(int na, int nb, double rest, double k, bool tension_only, const Positions& x, Forces& force) {
+/// Force of one bar a-b of rest length `rest` [m] and stiffness k [N/m] added to `force` (if not
+/// null); its elastic energy [J]. A tension-only bar (or one of zero length) shorter than `rest`
+/// does nothing.
+double addBarForce(int na, int nb, double rest, double k, bool tension_only, const Positions& x, Forces* force) {
   const Vec3 d = x.col(nb) - x.col(na);
   const double l = d.norm();
   const double stretch = l - rest;
   if ((tension_only && stretch <= 0.0) || !(l > 0.0)) return 0.0;
-  const Vec3 f = (k * stretch / l) * d;
-  force.col(na) += f;
-  force.col(nb) -= f;
+  if (force != nullptr) {
+    const Vec3 f = (k * stretch / l) * d;
+    force->col(na) += f;
+    force->col(nb) -= f;
+  }
   return 0.5 * k * stretch * stretch;
 }
 
-}  // namespace
-
-double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s) {
+/// Forces (if `force` is not null) and energy of all bars with the rest lengths of time t.
+double barForces(const BarModel& bars, bool tension_only, const Positions& x, Forces* force, double time_s) {
   // Stowed bars longer than their design length are drawn in over closing_time_s.
   const double excess_factor =
       bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - time_s / bars.closing_time_s) : 0.0;
@@ -36,9 +38,31 @@ double computeBarForces(const BarModel& bars, bool tension_only, const Positions
   return energy;
 }
 
+}  // namespace
+
+double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s) {
+  return barForces(bars, tension_only, x, &force, time_s);
+}
+
+double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, double time_s) {
+  return barForces(bars, tension_only, x, nullptr, time_s);
+}
+
+void BarClosingWork::update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, double energy_j,
+                            long long steps) {
+  const bool moving = bars.closing_time_s > 0.0 && steps > 0 && previous_time_s_ < bars.closing_time_s &&
+                      time_s > previous_time_s_ && bars.bar_folded_excess.size() == bars.numBars();
+  work_ = moving ? energy_j - barEnergy(bars, tension_only, x, previous_time_s_) : 0.0;
+  previous_time_s_ = time_s;
+}
+
 double CableTerm::compute(StepContext& ctx, Forces& force) {
   const BarModel& bars = ctx.model.cables;
-  if (!bars.take_up_slack) return computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
+  if (!bars.take_up_slack) {
+    const double energy = computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
+    closing_.update(bars, true, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
+    return energy;
+  }
   const Positions& x = ctx.state.node_position;
   const int num = bars.numBars();
   if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) {  // a new run: the stowed lengths
@@ -54,7 +78,7 @@ double CableTerm::compute(StepContext& ctx, Forces& force) {
     const double l = (x.col(nb) - x.col(na)).norm();
     double& rest = rest_[static_cast<std::size_t>(b)];
     if (l < rest) rest = std::max(bars.bar_rest_length(b), l);  // slack: take it up
-    energy += addBarForce(na, nb, rest, bars.bar_axial_stiffness(b), true, x, force);
+    energy += addBarForce(na, nb, rest, bars.bar_axial_stiffness(b), true, x, &force);
   }
   return energy;
 }

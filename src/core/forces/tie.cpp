@@ -4,7 +4,9 @@ namespace inflatable_deployment {
 namespace core {
 
 double TieTerm::compute(StepContext& ctx, Forces& force) {
-  return computeBarForces(ctx.model.ties, false, ctx.state.node_position, force, ctx.time_s);
+  const double energy = computeBarForces(ctx.model.ties, false, ctx.state.node_position, force, ctx.time_s);
+  closing_.update(ctx.model.ties, false, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
+  return energy;
 }
 
 }  // namespace core

@@ -15,9 +15,23 @@ namespace core {
 
 /// Adds the bar forces at x to force; returns the energy [J]. Serial (bars are few).
 /// Bar forces at time t [s]: rest length L0 + max(0, 1 - t / closing_time_s) x folded excess
-/// (JointParams). Returns the elastic energy [J] (time-dependent while closing: the mechanism
-/// drawing the lines in does work that the energy balance does not book).
+/// (JointParams). Returns the elastic energy [J]; it depends on time while closing.
 double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s = 1e300);
+/// The elastic energy [J] of the bars at x with the rest lengths of time t [s] (no forces).
+double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, double time_s);
+
+/// The closing mechanism's work on bars drawn in over closing_time_s: per compute at time t,
+/// U(x_t, t) - U(x_t, t_prev) [J] (exact for the potential the books hold; 0 once closed).
+class BarClosingWork {
+ public:
+  /// Call after the forces of time t at x, with the energy U(x, t) they returned.
+  void update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, double energy_j, long long steps);
+  double lastWork() const { return work_; }
+
+ private:
+  double previous_time_s_ = 0.0;
+  double work_ = 0.0;
+};
 
 /// Tension-only cables (METHOD.md 1.4). With BarModel::take_up_slack, a stowed cable longer than
 /// its design length L0 starts at its stowed length and takes up its slack as its ends approach:
@@ -35,9 +49,11 @@ class CableTerm : public ForceTerm {
   double compute(StepContext& ctx, Forces& force) override;
   /// Current rest lengths with take-up [m] (empty until the first compute()).
   const std::vector<double>& restLengths() const { return rest_; }
+  double drivenWork() const override { return closing_.lastWork(); }
 
  private:
   std::vector<double> rest_;
+  BarClosingWork closing_;
 };
 
 }  // namespace core

@@ -15,6 +15,10 @@ class TieTerm : public ForceTerm {
   const char* name() const override { return "tie"; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
+  double drivenWork() const override { return closing_.lastWork(); }
+
+ private:
+  BarClosingWork closing_;
 };
 
 }  // namespace core
