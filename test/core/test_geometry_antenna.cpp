@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "inflatable_deployment/core/contact/contact_model.hpp"
+#include "inflatable_deployment/core/contact/proximity_list.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 #include "member_fixtures.hpp"
@@ -88,7 +89,13 @@ TEST(GeometryAntenna, UnstressedLayout) {
   EXPECT_NEAR(a.unstressed(2, lens.rings.back()[0]) - z_t, -0.3, 1e-12);
   // Ties and cables at their unstressed distances, cables to the inner torus side (0.5 m).
   for (const auto& c : a.cables) EXPECT_NEAR(c.rest_length_m, 0.5, 1e-9);
-  for (const auto& t : a.ties) EXPECT_LT(t.rest_length_m, 0.15);
+  // Ties: short links inside the torus section (the tube ring's radius 0.06 m plus the torus
+  // section's 0.125 m bounds any tie to a section node by 0.185 m), at their stowed lengths
+  // within 15 mm (the flattened section is wider than the round one: not all can be exact).
+  for (const auto& t : a.ties) {
+    EXPECT_LT(t.rest_length_m, 0.185);
+    EXPECT_NEAR((a.folded.col(t.node_a) - a.folded.col(t.node_b)).norm(), t.rest_length_m, 0.015);
+  }
   // The three joints are tied alike (the 120-degree symmetry of the layout): the same rest and
   // stowed lengths, tie by tie in ring order (round-off once tied tube_1's two nodes equidistant
   // from two torus nodes to the far side of the flattened section: 0.56 m stowed instead of 0.25).
@@ -121,9 +128,12 @@ TEST(GeometryAntenna, StowageAndFoldQuality) {
   const auto reports = foldReports(a, 0.05);
   printFoldReports(std::cout, reports);
   // Whole-assembly clearance: no two non-adjacent triangles closer than the contact thickness h*
-  // the default rule derives (half the smallest layer spacing: the tube crease layers, 0.32 mm).
+  // the default rule derives (half the smallest layer spacing: the tube crease layers, 0.30 mm).
+  // The stowed tube tips sit inside the flattened torus section they are tied to: triangles on the
+  // two sides of a joint are adjacent (contact leaves them out, ContactExclusions).
+  const contact::ContactExclusions exclusions = contact::contactExclusions(a, NodeNeighbours(a.triangles, a.numNodes()));
   std::pair<int, int> pair{-1, -1};
-  const double d = minNonAdjacentDistance(a.folded, a.triangles, 0.05, {}, &pair);
+  const double d = minNonAdjacentDistance(a.folded, a.triangles, 0.05, {}, &pair, exclusions.joint);
   const double thickness = contact::ContactModel::resolve(ContactParams{}, a).thickness_m;
   std::cout << "min non-adjacent distance " << d << " m (triangles " << pair.first << ", " << pair.second << "), h* "
             << thickness << " m\n";

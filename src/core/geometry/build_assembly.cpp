@@ -141,6 +141,76 @@ int nearestNode(const Assembly& as, int member, int id) {
   return other;
 }
 
+/// Tie partners of an antenna tube's tip ring in the torus section at its azimuth, and the stowed
+/// tip centre, so that the ties start at their design length (as nearly as the flattened section
+/// allows) instead of being drawn in over joints.closing_time_s.
+///
+/// The stowed tube comes down into the torus from inside, bent back by about 135 deg against its
+/// deployed direction, so the side of its tip ring facing the torus's outer node when deployed
+/// faces the inner one when stowed: ties to the nearest section node in the design would start up
+/// to 0.47 m long. Instead each tip node is tied to the section node whose stowed distance best
+/// matches its design distance (rest length = the design distance, so the deployed joint is
+/// unchanged), and the tip centre is moved to the least-squares match: a few passes of a damped
+/// Gauss-Newton step over the centre's 3 coordinates, with the partners chosen again after each.
+/// The centre keeps its distance from the antenna axis (the section centroid's, inside the
+/// stowage radius): it moves only perpendicular to `radial`.
+/// `tip_ring` holds the tip nodes' stowed positions; returns the displacement to apply to the
+/// ring, and the partners (indices into `section`) with their rest lengths.
+Vec3 tubeTipShift(const MemberGeometry& tube, const Eigen::Matrix3Xd& tip_ring, const MemberGeometry& torus,
+                  const IndexList& section, const Vec3& radial, std::vector<int>& partner, std::vector<double>& rest) {
+  const IndexList& tip = tube.rings.back();
+  const int nt = static_cast<int>(tip.size()), ns = static_cast<int>(section.size());
+  Eigen::MatrixXd design(nt, ns);
+  for (int j = 0; j < nt; ++j) {
+    for (int k = 0; k < ns; ++k) {
+      design(j, k) = (tube.unstressed.col(tip[static_cast<size_t>(j)]) - torus.unstressed.col(section[static_cast<size_t>(k)])).norm();
+    }
+  }
+  auto stowedDistance = [&](const Vec3& shift, int j, int k) {
+    return (tip_ring.col(j) + shift - torus.folded.col(section[static_cast<size_t>(k)])).norm();
+  };
+  auto choose = [&](const Vec3& shift) {
+    partner.assign(static_cast<size_t>(nt), 0);
+    for (int j = 0; j < nt; ++j) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < ns; ++k) {
+        const double mismatch = std::abs(stowedDistance(shift, j, k) - design(j, k));
+        if (mismatch < best - 1e-12) best = mismatch, partner[static_cast<size_t>(j)] = k;
+      }
+    }
+  };
+  auto residuals = [&](const Vec3& shift) {
+    Eigen::VectorXd r(nt);
+    for (int j = 0; j < nt; ++j) {
+      const int k = partner[static_cast<size_t>(j)];
+      r(j) = stowedDistance(shift, j, k) - design(j, k);
+    }
+    return r;
+  };
+  constexpr double kStep = 1e-7;     // finite-difference step [m]
+  constexpr double kDamping = 1e-6;  // Levenberg damping [-]
+  Vec3 shift = Vec3::Zero();
+  choose(shift);
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const Eigen::VectorXd r = residuals(shift);
+    Eigen::MatrixXd jac(nt, 3);  // radial column included: the projection below removes it
+    for (int c = 0; c < 3; ++c) {
+      Vec3 q = Vec3::Zero();
+      q(c) = kStep;
+      jac.col(c) = (residuals(shift + q) - r) / kStep;
+    }
+    const Eigen::Matrix3d normal = jac.transpose() * jac + kDamping * Eigen::Matrix3d::Identity();
+    Vec3 q = normal.ldlt().solve(-jac.transpose() * r);
+    q -= q.dot(radial) * radial;
+    shift += q;
+    choose(shift);
+    if (q.norm() < 1e-12) break;
+  }
+  rest.resize(static_cast<size_t>(nt));
+  for (int j = 0; j < nt; ++j) rest[static_cast<size_t>(j)] = design(j, partner[static_cast<size_t>(j)]);
+  return shift;
+}
+
 void attachRigidBodies(const Scenario& sc, Assembly& as) {
   for (const auto& rb : sc.rigid_bodies) {
     const int member = as.memberIndex(rb.member);
@@ -195,69 +265,117 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   MemberGeometry g_torus = geometry::torusUnstressed(*torus, up);
   MemberGeometry g_lens = geometry::lensUnstressed(*lens, up);
 
-  double folded_axis_radius = big_r;
-  // Folded torus at the bottom of the stowage (lowest node at z = 0), low vertices at the tube
-  // azimuths (vertex 0 on +x).
-  if (torus->fold.pattern == FoldPattern::Zigzag) {
-    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
-    const double lift = -g_torus.folded.row(2).minCoeff();
-    geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), lift, g_torus);
-    folded_axis_radius = torus->fold.folded_axis_radius_m;
-    if (torus->fold.sides % 3 != 0 || (torus->fold.sides / 3) % 2 != 0) {
-      throw ConfigError(torus->name + ".fold.sides", toText(torus->fold.sides), "a multiple of 6 (low vertices at the three tube azimuths)");
-    }
-  }
-  // Folded tubes: Z-folds in their radial plane (fold axis tangential), see below.
+  // The torus height depends on where the tied tube tips sit relative to its vertex sections
+  // (tubeTipShift), which does not depend on that height: a second pass places both.
   std::vector<MemberGeometry> g_tubes;
-  double tube_top = 0.0;
-  for (size_t i = 0; i < 3; ++i) {
-    const MemberParams& m = *tubes[i];
-    if (std::abs(m.length_m - l_tube) > 1e-9) throw ConfigError(m.name + ".length_m", toText(m.length_m), "the same length for all tubes");
-    const double phi = 2.0 * kPi * static_cast<double>(i) / 3.0;
-    const Vec3 er(std::cos(phi), std::sin(phi), 0.0), ephi(-std::sin(phi), std::cos(phi), 0.0);
-    const Vec3 base = rb * er;
-    const Vec3 top = big_r * er + z_t * Vec3::UnitZ();
-    Placement p;
-    p.origin = base;
-    p.e3 = (top - base).normalized();
-    p.e1 = ephi;
-    p.e2 = p.e3.cross(p.e1);
-    MemberGeometry g = geometry::tubeUnstressed(m, p);
-    const int k = m.fold.pattern == FoldPattern::ZFold ? m.fold.segments : 1;
-    if (k > 1) {
-      // Band 0 continues the fixed round base along the design axis (base and first crease ring
-      // aligned: the band is not twisted). The third crease is at the level of the first, 2 d
-      // further out; the bottom crease between them is the lower intersection of the two circles
-      // of radius L_s (a vertical fold); the last segment comes down from the third crease to the
-      // tip tube_tip_inside_torus_m inside the folded torus axis radius, below the torus. Every segment keeps
-      // its length L_s.
-      const double ls = m.length_m / k;
-      const Vec3 first = base + ls * p.e3;
-      const double r1 = first.dot(er), z1 = first.z();
-      const double r3 = r1 + 2.0 * o.tube_fold_drift_m;
-      const double r_tip = folded_axis_radius - o.tube_tip_inside_torus_m;
-      const double reach = r_tip - r3;
-      if (k != 4 || !(reach > 0.0 && reach < ls)) {
-        throw ConfigError(m.name + ".fold.segments", toText(k),
-                          "4 segments for the iae_antenna layout, the last one reaching the folded torus axis radius " +
-                              toText(folded_axis_radius) + " m");
+  std::vector<std::vector<Tie>> tube_ties;  // member-local ends (tube, torus), when folded
+  double tube_top = 0.0, folded_axis_radius = big_r, tip_offset_z = 0.0;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    double next_offset_z = 0.0;
+    // Folded torus at the bottom of the stowage, low vertices at the tube azimuths (vertex 0 on +x),
+    // at the height where a Z-folded tube's last segment, coming down from its third crease level
+    // with its first one, meets the vertex section (the tube tips are tied into it, see below).
+    if (torus->fold.pattern == FoldPattern::Zigzag) {
+      geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), 0.0, g_torus);
+      Vec3 vertex = Vec3::Zero();
+      for (int id : g_torus.rings.front()) vertex += g_torus.folded.col(id) / static_cast<double>(g_torus.rings.front().size());
+      const int k = tubes[0]->fold.pattern == FoldPattern::ZFold ? tubes[0]->fold.segments : 1;
+      double lift = -g_torus.folded.row(2).minCoeff();
+      if (k > 1) {
+        const double ls = l_tube / k;
+        const double r1 = rb + ls * (big_r - rb) / l_tube, z1 = ls * z_t / l_tube;
+        const double reach = std::hypot(vertex.x(), vertex.y()) - (r1 + 2.0 * o.tube_fold_drift_m);
+        if (reach > 0.0 && reach < ls) lift = z1 - std::sqrt(ls * ls - reach * reach) - tip_offset_z - vertex.z();
       }
-      const double z3 = z1;
-      const double z_tip = z3 - std::sqrt(ls * ls - reach * reach);
-      const Eigen::Vector2d p1(r1, z1), p3(r3, z3), mid = 0.5 * (p1 + p3);
-      const double chord = (p3 - p1).norm();
-      Eigen::Vector2d perp((p3 - p1).y(), -(p3 - p1).x());
-      perp.normalize();
-      if (perp.y() > 0.0) perp = -perp;  // the lower (bottom) fold
-      const Eigen::Vector2d p2 = mid + std::sqrt(ls * ls - 0.25 * chord * chord) * perp;
-      std::vector<Vec3> v{base, first, p2.x() * er + p2.y() * Vec3::UnitZ(), r3 * er + z3 * Vec3::UnitZ(),
-                          r_tip * er + z_tip * Vec3::UnitZ()};
-      geometry::FoldOptions tube_options = o;
-      tube_options.tube_crease_gap_ratio = o.antenna_tube_crease_gap_ratio;
-      geometry::foldTube(m, tube_options, v, ephi, g);
+      geometry::foldTorus(*torus, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), lift, g_torus);
+      folded_axis_radius = torus->fold.folded_axis_radius_m;
+      if (torus->fold.sides % 3 != 0 || (torus->fold.sides / 3) % 2 != 0) {
+        throw ConfigError(torus->name + ".fold.sides", toText(torus->fold.sides), "a multiple of 6 (low vertices at the three tube azimuths)");
+      }
     }
-    tube_top = std::max(tube_top, g.folded.row(2).maxCoeff());
-    g_tubes.push_back(g);
+    // Folded tubes: Z-folds in their radial plane (fold axis tangential), see below.
+    g_tubes.clear();
+    tube_ties.clear();
+    tube_top = 0.0;
+    for (size_t i = 0; i < 3; ++i) {
+      const MemberParams& m = *tubes[i];
+      if (std::abs(m.length_m - l_tube) > 1e-9) throw ConfigError(m.name + ".length_m", toText(m.length_m), "the same length for all tubes");
+      const double phi = 2.0 * kPi * static_cast<double>(i) / 3.0;
+      const Vec3 er(std::cos(phi), std::sin(phi), 0.0), ephi(-std::sin(phi), std::cos(phi), 0.0);
+      const Vec3 base = rb * er;
+      const Vec3 top = big_r * er + z_t * Vec3::UnitZ();
+      Placement p;
+      p.origin = base;
+      p.e3 = (top - base).normalized();
+      p.e1 = ephi;
+      p.e2 = p.e3.cross(p.e1);
+      MemberGeometry g = geometry::tubeUnstressed(m, p);
+      tube_ties.emplace_back();
+      const int k = m.fold.pattern == FoldPattern::ZFold ? m.fold.segments : 1;
+      if (k > 1) {
+        // Band 0 continues the fixed round base along the design axis (base and first crease ring
+        // aligned: the band is not twisted). The last segment comes down from the third crease into
+        // the folded torus section at this azimuth, its tip centre where its ties match their design
+        // lengths best (tubeTipShift); the third crease is tube_fold_drift_m x 2 further out than
+        // the first, one segment length L_s from the tip; the bottom crease between the first and
+        // the third is the lower intersection of the two circles of radius L_s (a vertical fold).
+        // Every segment keeps its length L_s.
+        const int sections = static_cast<int>(g_torus.rings.size());
+        const IndexList& section = g_torus.rings[static_cast<size_t>(static_cast<int>(i) * sections / 3)];
+        Vec3 tip = Vec3::Zero();
+        for (int id : section) tip += g_torus.folded.col(id);
+        tip /= static_cast<double>(section.size());
+        const double ls = m.length_m / k;
+        const Vec3 first = base + ls * p.e3;
+        const double r1 = first.dot(er), z1 = first.z();
+        const double r3 = r1 + 2.0 * o.tube_fold_drift_m;
+        const MemberGeometry round = g;
+        std::vector<int> partner;
+        std::vector<double> rest;
+        for (int pass = 0; pass < 3; ++pass) {  // the tip's direction depends on where it is
+          const double r_tip = tip.dot(er), z_tip = tip.z();
+          const double reach = r_tip - r3;
+          if (k != 4 || !(reach > 0.0 && reach < ls)) {
+            throw ConfigError(m.name + ".fold.segments", toText(k),
+                              "4 segments for the iae_antenna layout, the last one reaching the folded torus axis radius " +
+                                  toText(folded_axis_radius) + " m");
+          }
+          const double z3 = z_tip + std::sqrt(ls * ls - reach * reach);
+          const Eigen::Vector2d p1(r1, z1), p3(r3, z3), mid = 0.5 * (p1 + p3);
+          const double chord = (p3 - p1).norm();
+          Eigen::Vector2d perp((p3 - p1).y(), -(p3 - p1).x());
+          perp.normalize();
+          if (perp.y() > 0.0) perp = -perp;  // the lower (bottom) fold
+          const Eigen::Vector2d p2 = mid + std::sqrt(ls * ls - 0.25 * chord * chord) * perp;
+          std::vector<Vec3> v{base, first, p2.x() * er + p2.y() * Vec3::UnitZ(), r3 * er + z3 * Vec3::UnitZ(), tip};
+          geometry::FoldOptions tube_options = o;
+          tube_options.tube_crease_gap_ratio = o.antenna_tube_crease_gap_ratio;
+          g = round;
+          geometry::foldTube(m, tube_options, v, ephi, g);
+          const IndexList& ring = g.rings.back();
+          Eigen::Matrix3Xd tip_ring(3, static_cast<Eigen::Index>(ring.size()));
+          for (size_t j = 0; j < ring.size(); ++j) tip_ring.col(static_cast<Eigen::Index>(j)) = g.folded.col(ring[j]);
+          const Vec3 shift = tubeTipShift(g, tip_ring, g_torus, section, er, partner, rest);
+          if (pass == 2) {
+            for (int id : ring) g.folded.col(id) += shift;
+          }
+          tip += shift;
+        }
+        if (i == 0) {
+          Vec3 centroid = Vec3::Zero();
+          for (int id : section) centroid += g_torus.folded.col(id) / static_cast<double>(section.size());
+          next_offset_z = tip.z() - centroid.z();
+        }
+        std::vector<Tie> ties;
+        for (size_t j = 0; j < partner.size(); ++j) {
+          ties.push_back(Tie{g.rings.back()[j], section[static_cast<size_t>(partner[j])], rest[j], m.name + "_torus"});
+        }
+        tube_ties.back() = ties;
+      }
+      tube_top = std::max(tube_top, g.folded.row(2).maxCoeff());
+      g_tubes.push_back(g);
+    }
+    tip_offset_z = next_offset_z;
   }
   if (lens->fold.pattern == FoldPattern::LensFold) {
     geometry::foldLens(*lens, o, Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ()), g_lens);
@@ -274,13 +392,19 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   }
   const int torus_member = index[torus];
   // Joints: fixed round bases, tube-top ties to the torus, joint frames.
-  for (const MemberParams* t : tubes) {
+  for (size_t i = 0; i < tubes.size(); ++i) {
+    const MemberParams* t = tubes[i];
     const MemberMesh& mm = as.members[static_cast<size_t>(index[t])];
     for (int id : mm.rings.front()) as.fixed_nodes.push_back(id);
     const std::string joint = t->name + "_torus";
-    for (int id : mm.rings.back()) {
-      const int other = nearestNode(as, torus_member, id);
-      as.ties.push_back(Tie{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), joint});
+    if (!tube_ties[i].empty()) {  // folded: the partners that match the stowed joint
+      const int torus0 = as.members[static_cast<size_t>(torus_member)].first_node;
+      for (const Tie& local : tube_ties[i]) as.ties.push_back(Tie{local.node_a + mm.first_node, local.node_b + torus0, local.rest_length_m, joint});
+    } else {
+      for (int id : mm.rings.back()) {
+        const int other = nearestNode(as, torus_member, id);
+        as.ties.push_back(Tie{id, other, (as.unstressed.col(id) - as.unstressed.col(other)).norm(), joint});
+      }
     }
     as.joints.push_back(JointFrame{t->name + "_base", mm.rings.front(), mm.rings[1]});
     as.joints.push_back(JointFrame{joint, mm.rings.back(), mm.rings[mm.rings.size() - 2]});

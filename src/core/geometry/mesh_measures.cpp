@@ -152,7 +152,18 @@ double triangleDistance(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Ve
 }
 
 double minNonAdjacentDistance(const Positions& x, const Triangles& tri, double cutoff, const IndexList& subset,
-                              std::pair<int, int>* pair_out) {
+                              std::pair<int, int>* pair_out, const std::vector<int>& joint_side) {
+  auto jointed = [&](int a, int b) {
+    if (joint_side.empty()) return false;
+    for (int i = 0; i < 3; ++i) {
+      const int g = joint_side[static_cast<size_t>(tri(i, a))];
+      if (g < 0) continue;
+      for (int j = 0; j < 3; ++j) {
+        if (joint_side[static_cast<size_t>(tri(j, b))] == (g ^ 1)) return true;
+      }
+    }
+    return false;
+  };
   const int nt = static_cast<int>(tri.cols());
   if (nt == 0) return std::numeric_limits<double>::infinity();
   // Cell size: at least the cutoff and the mean triangle box size.
@@ -190,7 +201,7 @@ double minNonAdjacentDistance(const Positions& x, const Triangles& tri, double c
         bool shared = false;
         for (int i = 0; i < 3 && !shared; ++i)
           for (int j = 0; j < 3; ++j) shared = shared || tri(i, a) == tri(j, b);
-        if (!shared) pairs.emplace_back(a, b);
+        if (!shared && !jointed(a, b)) pairs.emplace_back(a, b);
       }
     }
   }

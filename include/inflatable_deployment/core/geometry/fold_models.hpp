@@ -92,7 +92,6 @@ struct FoldOptions {
   /// for R1 = 60 mm) 191 J, 0.05 56 J; 0.1 leaves the layers 0.32 mm apart (h* 0.16 mm) and
   /// gave the fewest crossings in the first 10 ms of the antenna run (75 against 99 and 129).
   double antenna_tube_crease_gap_ratio = 0.1;
-  double tube_tip_inside_torus_m = 0.3;  ///< antenna tubes: folded tips this far inside the folded torus axis radius [m]
   double tube_fold_drift_m = 0.1;     ///< antenna tubes: outward drift of each middle segment (third crease 2 x this beyond the first) [m]
   double stowage_clearance_m = 0.03;  ///< vertical gaps between stowed members [m]
 };

@@ -49,9 +49,13 @@ double triangleDistance(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Ve
 /// Smallest distance between two triangles sharing no node, among pairs closer than `cutoff_m`
 /// (uniform grid of cell >= cutoff over inflated bounding boxes). Returns +infinity if no pair is
 /// closer than the cutoff. `triangle_subset` empty: all triangles; else only pairs with at least
-/// one triangle in the subset. pair_out (optional) receives the closest pair.
+/// one triangle in the subset. pair_out (optional) receives the closest pair. `joint_side`
+/// (optional, per node: 2 x joint + side or -1, ContactExclusions::joint): triangles with vertices
+/// on the two sides of one joint count as adjacent (the members overlap there by design, and
+/// contact leaves such pairs out).
 double minNonAdjacentDistance(const Positions& x, const Triangles& triangles, double cutoff_m,
-                              const IndexList& triangle_subset = {}, std::pair<int, int>* pair_out = nullptr);
+                              const IndexList& triangle_subset = {}, std::pair<int, int>* pair_out = nullptr,
+                              const std::vector<int>& joint_side = {});
 
 /// Fold quality of one member.
 struct FoldReport {
