@@ -192,13 +192,19 @@ void buildTies(const Assembly& assembly, const ModelOptions& options, Model& mod
   model.ties.closing_time_s = model.scenario.joints.closing_time_s;
   const Eigen::VectorXd& k_node = model.membrane.node_edge_stiffness;
   const double k_fallback = k_node.size() > 0 ? k_node.maxCoeff() : 0.0;
+  // A node's ties share its membrane stiffness (a ball joint ties a whole ring to one node).
+  std::vector<int> ties_at(static_cast<size_t>(model.numNodes()), 0);
+  for (const Tie& tie : assembly.ties) {
+    if (tie.node_a >= 0 && tie.node_a < model.numNodes()) ++ties_at[static_cast<size_t>(tie.node_a)];
+    if (tie.node_b >= 0 && tie.node_b < model.numNodes()) ++ties_at[static_cast<size_t>(tie.node_b)];
+  }
   for (int i = 0; i < num; ++i) {
     const Tie& tie = assembly.ties[i];
     const std::string key = "assembly.ties[" + toText(i) + "]";
     checkNode(tie.node_a, model.numNodes(), key + ".node_a");
     checkNode(tie.node_b, model.numNodes(), key + ".node_b");
-    double k = std::min(k_node(tie.node_a) > 0 ? k_node(tie.node_a) : k_fallback,
-                        k_node(tie.node_b) > 0 ? k_node(tie.node_b) : k_fallback);
+    double k = std::min((k_node(tie.node_a) > 0 ? k_node(tie.node_a) : k_fallback) / ties_at[static_cast<size_t>(tie.node_a)],
+                        (k_node(tie.node_b) > 0 ? k_node(tie.node_b) : k_fallback) / ties_at[static_cast<size_t>(tie.node_b)]);
     k *= options.tie_stiffness_factor;
     if (!(k > 0)) throw ConfigError(key, toText(k), "a positive tie stiffness (no membrane next to the tie?)");
     model.ties.bar_node.col(i) << tie.node_a, tie.node_b;

@@ -89,13 +89,14 @@ TEST(GeometryAntenna, UnstressedLayout) {
   EXPECT_NEAR(a.unstressed(2, lens.rings.back()[0]) - z_t, -0.3, 1e-12);
   // Ties and cables at their unstressed distances, cables to the inner torus side (0.5 m).
   for (const auto& c : a.cables) EXPECT_NEAR(c.rest_length_m, 0.5, 1e-9);
-  // Ties: short links inside the torus section (the tube ring's radius 0.06 m plus the torus
-  // section's 0.125 m bounds any tie to a section node by 0.185 m), at their stowed lengths
-  // within 15 mm (the flattened section is wider than the round one: not all can be exact).
+  // Ties: a ball joint per tube, its tip ring tied to one node of the torus section (the tube
+  // ring's radius 0.06 m plus the section's 0.125 m bound a tie by 0.185 m), exactly at their
+  // design length in the stowed configuration too (no closing needed).
   for (const auto& t : a.ties) {
     EXPECT_LT(t.rest_length_m, 0.185);
-    EXPECT_NEAR((a.folded.col(t.node_a) - a.folded.col(t.node_b)).norm(), t.rest_length_m, 0.015);
+    EXPECT_NEAR((a.folded.col(t.node_a) - a.folded.col(t.node_b)).norm(), t.rest_length_m, 1e-9);
   }
+  for (size_t k = 0; k < a.ties.size(); ++k) EXPECT_EQ(a.ties[k].node_b, a.ties[k - k % 6].node_b) << "tie " << k;
   // The three joints are tied alike (the 120-degree symmetry of the layout): the same rest and
   // stowed lengths, tie by tie in ring order (round-off once tied tube_1's two nodes equidistant
   // from two torus nodes to the far side of the flattened section: 0.56 m stowed instead of 0.25).

@@ -49,15 +49,41 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
         mark(neighbours.nodes[static_cast<std::size_t>(q)], code);
       }
     };
-    // The tied nodes first (both sides), then their neighbours: a tied node keeps its own side.
+    // The tied nodes first (both sides), then every node of a side's member within the joint's
+    // longest tie of the other side's tied nodes (unstressed: a ring tied to one node reaches
+    // around that node's section), then the neighbours of all of them: a tied node keeps its own side.
     for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
       mark(assembly.ties[t].node_a, code_a[t]);
       mark(assembly.ties[t].node_b, code_a[t] + 1);
     }
+    auto memberOf = [&](int n) {
+      for (std::size_t m = 0; m < assembly.members.size(); ++m) {
+        const MemberMesh& mm = assembly.members[m];
+        if (n >= mm.first_node && n < mm.first_node + mm.num_nodes) return static_cast<int>(m);
+      }
+      return -1;
+    };
+    std::vector<int> region;
     for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
-      markNeighbours(assembly.ties[t].node_a, code_a[t]);
-      markNeighbours(assembly.ties[t].node_b, code_a[t] + 1);
+      double reach = 0.0;
+      for (std::size_t u = 0; u < assembly.ties.size(); ++u) {
+        if (code_a[u] == code_a[t]) reach = std::max(reach, assembly.ties[u].rest_length_m);
+      }
+      for (int side = 0; side < 2; ++side) {
+        const int own = side == 0 ? assembly.ties[t].node_a : assembly.ties[t].node_b;
+        const int other = side == 0 ? assembly.ties[t].node_b : assembly.ties[t].node_a;
+        const int member = memberOf(own);
+        if (member < 0 || other < 0 || other >= num_nodes) continue;
+        const MemberMesh& mm = assembly.members[static_cast<std::size_t>(member)];
+        for (int n = mm.first_node; n < mm.first_node + mm.num_nodes; ++n) {
+          if ((assembly.unstressed.col(n) - assembly.unstressed.col(other)).norm() <= reach) mark(n, code_a[t] + side);
+        }
+      }
     }
+    for (int n = 0; n < num_nodes; ++n) {
+      if (e.joint[static_cast<std::size_t>(n)] >= 0) region.push_back(n);
+    }
+    for (int n : region) markNeighbours(n, e.joint[static_cast<std::size_t>(n)]);
   }
   return e;
 }

@@ -1,6 +1,7 @@
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -141,74 +142,51 @@ int nearestNode(const Assembly& as, int member, int id) {
   return other;
 }
 
-/// Tie partners of an antenna tube's tip ring in the torus section at its azimuth, and the stowed
-/// tip centre, so that the ties start at their design length (as nearly as the flattened section
-/// allows) instead of being drawn in over joints.closing_time_s.
+/// Rotation R minimising sum |R a_k - b_k|^2 over centred point sets (Kabsch).
+Eigen::Matrix3d bestRotation(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(b * a.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+/// The joint of an antenna tube's tip with the torus: a ball joint at one node P of the torus
+/// section at the tube's azimuth, every tip node tied to P at its design distance.
 ///
-/// The stowed tube comes down into the torus from inside, bent back by about 135 deg against its
-/// deployed direction, so the side of its tip ring facing the torus's outer node when deployed
-/// faces the inner one when stowed: ties to the nearest section node in the design would start up
-/// to 0.47 m long. Instead each tip node is tied to the section node whose stowed distance best
-/// matches its design distance (rest length = the design distance, so the deployed joint is
-/// unchanged), and the tip centre is moved to the least-squares match: a few passes of a damped
-/// Gauss-Newton step over the centre's 3 coordinates, with the partners chosen again after each.
-/// The centre keeps its distance from the antenna axis (the section centroid's, inside the
-/// stowage radius): it moves only perpendicular to `radial`.
-/// `tip_ring` holds the tip nodes' stowed positions; returns the displacement to apply to the
-/// ring, and the partners (indices into `section`) with their rest lengths.
-Vec3 tubeTipShift(const MemberGeometry& tube, const Eigen::Matrix3Xd& tip_ring, const MemberGeometry& torus,
-                  const IndexList& section, const Vec3& radial, std::vector<int>& partner, std::vector<double>& rest) {
+/// Why a ball joint: the stowed tube comes down into the torus bent back by about 135 degrees
+/// against its deployed direction. A joint that clamps the tip's direction to the torus section
+/// (ties to several section nodes) would have to roll the pressurised torus section by as much
+/// during the deployment, or start with its ties up to 0.47 m over length. Ties to one node hold
+/// the tip ring's distances to P exactly whatever its rotation, so the stowed ties are exactly at
+/// their design length, and the deployed joint is the design's.
+/// The stowed tip ring (`tip_ring`, round, as the fold placed it) is turned as a rigid body onto
+/// the design ring (best rotation R) and moved so that P sits where it sits in the design ring's
+/// frame; P is the section node that puts the tip nearest `target`. Returns the tip centre, with
+/// the pivot (index into `section`) and the rigid map of the design ring (x -> centre + R (x - c_d)).
+struct TipJoint {
+  int pivot = 0;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Vec3 design_centre = Vec3::Zero();
+  Vec3 centre = Vec3::Zero();
+  Vec3 operator()(const Vec3& x) const { return centre + rotation * (x - design_centre); }
+};
+
+TipJoint tubeTipJoint(const MemberGeometry& tube, const Eigen::Matrix3Xd& tip_ring, const MemberGeometry& torus,
+                      const IndexList& section, const Vec3& target) {
   const IndexList& tip = tube.rings.back();
-  const int nt = static_cast<int>(tip.size()), ns = static_cast<int>(section.size());
-  Eigen::MatrixXd design(nt, ns);
-  for (int j = 0; j < nt; ++j) {
-    for (int k = 0; k < ns; ++k) {
-      design(j, k) = (tube.unstressed.col(tip[static_cast<size_t>(j)]) - torus.unstressed.col(section[static_cast<size_t>(k)])).norm();
-    }
+  Eigen::Matrix3Xd design(3, static_cast<Eigen::Index>(tip.size()));
+  for (size_t j = 0; j < tip.size(); ++j) design.col(static_cast<Eigen::Index>(j)) = tube.unstressed.col(tip[j]);
+  TipJoint joint;
+  joint.design_centre = design.rowwise().mean();
+  const Vec3 stowed_centre = tip_ring.rowwise().mean();
+  joint.rotation = bestRotation(design.colwise() - joint.design_centre, tip_ring.colwise() - stowed_centre);
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < section.size(); ++k) {
+    const Vec3 centre = torus.folded.col(section[k]) - joint.rotation * (torus.unstressed.col(section[k]) - joint.design_centre);
+    const double d = (centre - target).norm();
+    if (d < best - 1e-12) best = d, joint.pivot = static_cast<int>(k), joint.centre = centre;
   }
-  auto stowedDistance = [&](const Vec3& shift, int j, int k) {
-    return (tip_ring.col(j) + shift - torus.folded.col(section[static_cast<size_t>(k)])).norm();
-  };
-  auto choose = [&](const Vec3& shift) {
-    partner.assign(static_cast<size_t>(nt), 0);
-    for (int j = 0; j < nt; ++j) {
-      double best = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < ns; ++k) {
-        const double mismatch = std::abs(stowedDistance(shift, j, k) - design(j, k));
-        if (mismatch < best - 1e-12) best = mismatch, partner[static_cast<size_t>(j)] = k;
-      }
-    }
-  };
-  auto residuals = [&](const Vec3& shift) {
-    Eigen::VectorXd r(nt);
-    for (int j = 0; j < nt; ++j) {
-      const int k = partner[static_cast<size_t>(j)];
-      r(j) = stowedDistance(shift, j, k) - design(j, k);
-    }
-    return r;
-  };
-  constexpr double kStep = 1e-7;     // finite-difference step [m]
-  constexpr double kDamping = 1e-6;  // Levenberg damping [-]
-  Vec3 shift = Vec3::Zero();
-  choose(shift);
-  for (int iteration = 0; iteration < 60; ++iteration) {
-    const Eigen::VectorXd r = residuals(shift);
-    Eigen::MatrixXd jac(nt, 3);  // radial column included: the projection below removes it
-    for (int c = 0; c < 3; ++c) {
-      Vec3 q = Vec3::Zero();
-      q(c) = kStep;
-      jac.col(c) = (residuals(shift + q) - r) / kStep;
-    }
-    const Eigen::Matrix3d normal = jac.transpose() * jac + kDamping * Eigen::Matrix3d::Identity();
-    Vec3 q = normal.ldlt().solve(-jac.transpose() * r);
-    q -= q.dot(radial) * radial;
-    shift += q;
-    choose(shift);
-    if (q.norm() < 1e-12) break;
-  }
-  rest.resize(static_cast<size_t>(nt));
-  for (int j = 0; j < nt; ++j) rest[static_cast<size_t>(j)] = design(j, partner[static_cast<size_t>(j)]);
-  return shift;
+  return joint;
 }
 
 void attachRigidBodies(const Scenario& sc, Assembly& as) {
@@ -323,16 +301,16 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
         const int sections = static_cast<int>(g_torus.rings.size());
         const IndexList& section = g_torus.rings[static_cast<size_t>(static_cast<int>(i) * sections / 3)];
         Vec3 tip = Vec3::Zero();
-        for (int id : section) tip += g_torus.folded.col(id);
-        tip /= static_cast<double>(section.size());
+        for (int id : section) tip += g_torus.folded.col(id) / static_cast<double>(section.size());
         const double ls = m.length_m / k;
         const Vec3 first = base + ls * p.e3;
         const double r1 = first.dot(er), z1 = first.z();
         const double r3 = r1 + 2.0 * o.tube_fold_drift_m;
         const MemberGeometry round = g;
-        std::vector<int> partner;
-        std::vector<double> rest;
-        for (int pass = 0; pass < 3; ++pass) {  // the tip's direction depends on where it is
+        Vec3 target = Vec3::Zero();
+        for (int id : section) target += g_torus.folded.col(id) / static_cast<double>(section.size());
+        TipJoint joint;
+        for (int pass = 0; pass < 4; ++pass) {  // the tip's direction depends on where it is
           const double r_tip = tip.dot(er), z_tip = tip.z();
           const double reach = r_tip - r3;
           if (k != 4 || !(reach > 0.0 && reach < ls)) {
@@ -355,20 +333,17 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
           const IndexList& ring = g.rings.back();
           Eigen::Matrix3Xd tip_ring(3, static_cast<Eigen::Index>(ring.size()));
           for (size_t j = 0; j < ring.size(); ++j) tip_ring.col(static_cast<Eigen::Index>(j)) = g.folded.col(ring[j]);
-          const Vec3 shift = tubeTipShift(g, tip_ring, g_torus, section, er, partner, rest);
-          if (pass == 2) {
-            for (int id : ring) g.folded.col(id) += shift;
-          }
-          tip += shift;
+          joint = tubeTipJoint(g, tip_ring, g_torus, section, target);
+          tip = joint.centre;
         }
-        if (i == 0) {
-          Vec3 centroid = Vec3::Zero();
-          for (int id : section) centroid += g_torus.folded.col(id) / static_cast<double>(section.size());
-          next_offset_z = tip.z() - centroid.z();
-        }
+        // The tip ring exactly where its ties are at their design length (the last pass moved it
+        // by under a millimetre from where the fold put it).
+        for (int id : g.rings.back()) g.folded.col(id) = joint(g.unstressed.col(id));
+        if (i == 0) next_offset_z = tip.z() - target.z();
+        const int pivot = section[static_cast<size_t>(joint.pivot)];
         std::vector<Tie> ties;
-        for (size_t j = 0; j < partner.size(); ++j) {
-          ties.push_back(Tie{g.rings.back()[j], section[static_cast<size_t>(partner[j])], rest[j], m.name + "_torus"});
+        for (int id : g.rings.back()) {
+          ties.push_back(Tie{id, pivot, (g.unstressed.col(id) - g_torus.unstressed.col(pivot)).norm(), m.name + "_torus"});
         }
         tube_ties.back() = ties;
       }

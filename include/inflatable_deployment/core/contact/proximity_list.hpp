@@ -51,9 +51,11 @@ namespace contact {
 ///   The crease's mechanics is the hinge moment (METHOD.md 5).
 /// - joint pairs, left out altogether: the members of a joint (Tie::joint) overlap there by
 ///   construction (a tube's top ring lies on the torus axis, METHOD.md 1.5, inside the torus's
-///   section: a bonded fitting), and the ties pull the one into the other. The joint region of
-///   each side is its tied nodes and their mesh neighbours; a node of one side's region and a
-///   triangle with a vertex in the other side's region are not a contact.
+///   section: a bonded fitting; stowed, the tube tip sits inside the flattened torus section it
+///   is tied into). The joint region of each side is its tied nodes, the nodes of its member within
+///   the joint's longest tie of the other side's tied nodes (unstressed; for the antenna's ball
+///   joints the whole torus section at the joint), and the mesh neighbours of all of them; a node
+///   of one side's region and a triangle with a vertex in the other side's region are not a contact.
 struct ContactExclusions {
   std::vector<int> creases;  ///< per node: the hinge whose fold line holds it, -1 if none
   std::vector<int> joint;    ///< per node: 2 x joint + side (0: node_a's, 1: node_b's), -1 if none

@@ -1,9 +1,9 @@
 #pragma once
 /// @file tie.hpp
 /// Ties: stiff bilateral springs joining members (Assembly::ties). Stiffness chosen by
-/// buildModel(): k_tie = ModelOptions::tie_stiffness_factor (1) x the smaller of the two nodes'
-/// summed axial stiffness of incident membrane edges, so a tie is as stiff as the membrane around
-/// its nodes and never much faster than it; ties are in the stable-step estimate (integrator.hpp).
+/// buildModel(): k_tie = ModelOptions::tie_stiffness_factor (1) x the smaller over its two nodes of
+/// the node's summed axial stiffness of incident membrane edges / the number of ties at the node,
+/// so a node's ties together are as stiff as the membrane around it and never much faster than it; ties are in the stable-step estimate (integrator.hpp).
 
 #include "inflatable_deployment/core/forces/cable.hpp"
 

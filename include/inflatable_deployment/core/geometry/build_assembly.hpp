@@ -14,17 +14,18 @@
 ///   overlap) at azimuths 0, 120, 240 deg; tube tops at the torus axis points of the same
 ///   azimuths, so the torus plane is at z_t = sqrt(L^2 - (R - r_base)^2) (= sqrt(L^2 - R^2) for
 ///   r_base = 0); the lens rim in the torus plane, reflector vertex D^2/(16 f) above it, canopy
-///   below. Joints are Tie links (rest length = unstressed distance): folded, each tube tip node
-///   to the node of the torus section at its azimuth whose stowed distance best matches the
-///   design one (tubeTipShift in the .cpp; the stowed ties are within 1.3 cm of their design
-///   length), unfolded, to its nearest torus node; cables from each reflector rim node to its
-///   nearest torus node.
+///   below. Joints are Tie links (rest length = unstressed distance). Folded: each tube's tip ring
+///   is tied to one node P of the torus section at its azimuth, a ball joint (tubeTipJoint in the
+///   .cpp: the stowed tube comes down into the torus bent back by about 135 degrees, which a joint
+///   clamping the tip's direction would have to undo by rolling the pressurised torus section),
+///   with the stowed ties exactly at their design length. Unfolded: each tip node to its nearest
+///   torus node. Cables from each reflector rim node to its nearest torus node.
 ///   Folded (stowed) configuration:
 ///   * torus: Eqs 2-6 zigzag at folded_axis_radius_m (1.8 m), low vertices at the tube azimuths
 ///     (sides must be a multiple of 6), at the height where the tubes' last segments meet them.
 ///   * tubes: Z-folded in 4 segments in their radial plane, fold axis tangential. Band 0
 ///     continues the fixed round base along the design axis (so it is not twisted); the last
-///     segment comes down into the torus vertex section, the tip ring where its ties match best;
+///     segment comes down into the torus vertex section, the tip ring where its ties are exact;
 ///     the third crease is 2 x FoldOptions::tube_fold_drift_m (0.1 m) further out than the first
 ///     and level with it; the bottom crease between them keeps both segments' length. Crease gap
 ///     FoldOptions::antenna_tube_crease_gap_ratio x R1. Base rings keep their unstressed (fixed)
@@ -34,8 +35,8 @@
 ///   Stowage at paper resolution: radius 1.973 m (torus creases), height 2.355 m.
 ///   Known limitation: the stowed cables are 2.3-4.1 x their rest lengths (the lens sits above
 ///   the tubes while the torus is at the bottom), so they are drawn in over
-///   joints.closing_time_s (see cable.hpp), as are the ties' last centimetre; the mechanism's work
-///   is booked as external work (ForceTerm::drivenWork).
+///   joints.closing_time_s (see cable.hpp); the mechanism's work is booked as external work
+///   (ForceTerm::drivenWork).
 
 #include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/geometry/fold_models.hpp"
