@@ -97,6 +97,7 @@ void FoldParams::validate(const std::string& key, MemberType type) const {
       break;
   }
   requireNonNegative(key + ".flattened_arc_radius_m", flattened_arc_radius_m, "[m]");
+  requireNonNegative(key + ".crease_gap_ratio", crease_gap_ratio, "[-]");
 }
 
 void MemberParams::validate(const std::string& key) const {

@@ -160,6 +160,7 @@ void readFold(MapReader& r, FoldParams& f) {
   r.get("included_angle_deg", f.included_angle_deg);
   r.get("zfold_tilt_deg", f.zfold_tilt_deg);
   r.get("flattened_arc_radius_m", f.flattened_arc_radius_m);
+  r.get("crease_gap_ratio", f.crease_gap_ratio);
   r.get("sides", f.sides);
   r.get("folded_axis_radius_m", f.folded_axis_radius_m);
   r.get("fold_ratio", f.fold_ratio);

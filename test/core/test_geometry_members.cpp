@@ -3,6 +3,8 @@
 // angles, strain bounds, contact-free folded meshes.
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
 #include <cmath>
 #include <iostream>
 
@@ -122,6 +124,45 @@ TEST(GeometryTube, ZFoldAndRingConstraint) {
   const Assembly b = buildAssembly(singleMemberScenario(t));
   EXPECT_EQ(b.numNodes(), 41 * 24);
   EXPECT_EQ(b.numTriangles(), 2 * 24 * 40);
+}
+
+TEST(GeometryTube, CreaseGapRatioSetsTheCreaseThickness) {
+  // fold.crease_gap_ratio (layer gap / R1) sets the thickness of every crease ring: the extent of
+  // its nodes across their two principal directions (width, fold line). Default 0.25 x 12 mm.
+  MemberParams t = validationTube();
+  t.fold.pattern = FoldPattern::ZFold;
+  t.fold.segments = 4;
+  t.rings = 21;
+  auto thickness = [](const Assembly& a) {
+    double thinnest = 1e9, thickest = 0.0;
+    for (const Hinge& h : a.hinges) {
+      Eigen::Matrix3Xd ring(3, static_cast<Eigen::Index>(h.ring.size()));
+      for (size_t j = 0; j < h.ring.size(); ++j) ring.col(static_cast<Eigen::Index>(j)) = a.folded.col(h.ring[j]);
+      const Eigen::Matrix3Xd centred = ring.colwise() - ring.rowwise().mean();
+      const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeThinU);
+      const Eigen::VectorXd across = svd.matrixU().col(1).transpose() * centred;
+      const double extent = across.maxCoeff() - across.minCoeff();
+      thinnest = std::min(thinnest, extent);
+      thickest = std::max(thickest, extent);
+    }
+    return std::make_pair(thinnest, thickest);
+  };
+  const auto by_default = thickness(buildAssembly(singleMemberScenario(t)));
+  t.fold.crease_gap_ratio = 0.4;
+  const auto thicker = thickness(buildAssembly(singleMemberScenario(t)));
+  std::printf("crease thickness: default %.4g..%.4g m, ratio 0.4 %.4g..%.4g m\n", by_default.first, by_default.second,
+              thicker.first, thicker.second);
+  EXPECT_NEAR(by_default.first, 0.25 * 0.012, 0.02 * 0.25 * 0.012);
+  EXPECT_NEAR(by_default.second, 0.25 * 0.012, 0.02 * 0.25 * 0.012);
+  EXPECT_NEAR(thicker.first, 0.4 * 0.012, 0.02 * 0.4 * 0.012);
+  EXPECT_NEAR(thicker.second, 0.4 * 0.012, 0.02 * 0.4 * 0.012);
+  t.fold.crease_gap_ratio = -0.1;
+  try {
+    t.fold.validate("members[0].fold", MemberType::Tube);
+    ADD_FAILURE() << "a negative crease_gap_ratio was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("crease_gap_ratio"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GeometryTorus, VolumesStrainContact) {

@@ -69,6 +69,9 @@ struct FoldParams {
   double included_angle_deg = 180.0;    ///< tube fold_in_half: included angle between halves [deg]
   double zfold_tilt_deg = 0.0;          ///< tube z_fold: tilt of each segment from the member axis' fold plane normal [deg] (0: fully stacked)
   double flattened_arc_radius_m = 0.0;  ///< Eq 1: R2 > R1 [m]; 0 = default 4 R1
+  /// tube: layer gap of a crease ring / R1 [-]; 0 = the default (FoldOptions: 0.25, antenna 0.1),
+  /// capped at half the ring spacing and by the Eq 1 section's thickness
+  double crease_gap_ratio = 0.0;
   int sides = 24;                       ///< torus / lens circumferential zigzag: polygon sides n
   double folded_axis_radius_m = 0.0;    ///< torus: folded axis circumradius r [m] (theta = acos(r/R))
   double fold_ratio = 0.5;              ///< lens: folded radial extent / unfolded [-]

@@ -198,7 +198,9 @@ void foldTube(const MemberParams& m, const FoldOptions& o, const std::vector<Vec
   const double r1 = m.section_radius_m;
   const double kappa_round = 1.0 / r1;
   const double kappa_flat = 1.0 / std::max(flattenedArcRadius(m), r1);
-  const double gap = tubeCreaseGap(o, r1, m.length_m / (nr - 1));
+  FoldOptions crease_options = o;
+  if (m.fold.crease_gap_ratio > 0.0) crease_options.tube_crease_gap_ratio = m.fold.crease_gap_ratio;
+  const double gap = tubeCreaseGap(crease_options, r1, m.length_m / (nr - 1));
   const double kappa_crease = std::min(kappa_flat, curvatureForHalfThickness(r1, nc, 0.5 * gap));
   // Crease taper first (short: the crease section is only somewhat thinner than the Eq 1 one), the
   // end taper takes the rest of the segment (a long round -> Eq 1 transition keeps the folded
