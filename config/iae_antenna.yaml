@@ -66,15 +66,15 @@ gas:
   initial_temperature_k: 293.15
 
 passages:
-  - {name: tube_1_passage_0, from: tube_1_0, to: tube_1_1, hinge: tube_1_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_1_passage_1, from: tube_1_1, to: tube_1_2, hinge: tube_1_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_1_passage_2, from: tube_1_2, to: tube_1_3, hinge: tube_1_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_2_passage_0, from: tube_2_0, to: tube_2_1, hinge: tube_2_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_2_passage_1, from: tube_2_1, to: tube_2_2, hinge: tube_2_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_2_passage_2, from: tube_2_2, to: tube_2_3, hinge: tube_2_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_3_passage_0, from: tube_3_0, to: tube_3_1, hinge: tube_3_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_3_passage_1, from: tube_3_1, to: tube_3_2, hinge: tube_3_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
-  - {name: tube_3_passage_2, from: tube_3_2, to: tube_3_3, hinge: tube_3_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0}
+  - {name: tube_1_passage_0, from: tube_1_0, to: tube_1_1, hinge: tube_1_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_1_passage_1, from: tube_1_1, to: tube_1_2, hinge: tube_1_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_1_passage_2, from: tube_1_2, to: tube_1_3, hinge: tube_1_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_2_passage_0, from: tube_2_0, to: tube_2_1, hinge: tube_2_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_2_passage_1, from: tube_2_1, to: tube_2_2, hinge: tube_2_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_2_passage_2, from: tube_2_2, to: tube_2_3, hinge: tube_2_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_3_passage_0, from: tube_3_0, to: tube_3_1, hinge: tube_3_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_3_passage_1, from: tube_3_1, to: tube_3_2, hinge: tube_3_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
+  - {name: tube_3_passage_2, from: tube_3_2, to: tube_3_3, hinge: tube_3_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 90.0, open_pressure_difference_pa: 2000.0}
   - {name: torus_passage_0, from: torus_23, to: torus_0, hinge: torus_hinge_0, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
   - {name: torus_passage_1, from: torus_0, to: torus_1, hinge: torus_hinge_1, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
   - {name: torus_passage_2, from: torus_1, to: torus_2, hinge: torus_hinge_2, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
@@ -100,11 +100,13 @@ passages:
   - {name: torus_passage_22, from: torus_21, to: torus_22, hinge: torus_hinge_22, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
   - {name: torus_passage_23, from: torus_22, to: torus_23, hinge: torus_hinge_23, closed_deflection_deg: 150.0, open_deflection_deg: 30.0}
 
-# Inlets sized so the whole schedule fits the 8 s run: a tube (0.091 m^3, 4 compartments) reaches
+# The tube passages also open (and stay open) once 2 kPa press against the pinched crease: at
+# paper resolution a middle segment is one flat band between two creases (0.14 L of 18.8 L
+# stowed), and left unpressurised while the tube unfolds it collapsed flat and stayed collapsed.
+# Inlets sized so the whole schedule fits the 10 s run: a tube (0.091 m^3, 4 compartments) reaches
 # 23.6 kPa in about 4 s through 2e-5 m^2; the torus (1.12 m^3) in about 3.5 s through three of
-# 6e-5 m^2; the lens (8.5 m^3 to 100 Pa, 10 g of N2) in about 2.5 s through 3e-4 m^2 from 4 s,
-# once the tubes and the torus are at pressure (inflated from 2 s, the lens pushed the half-folded
-# tubes' creases shut again: docs/VALIDATION.md 3).
+# 6e-5 m^2; the lens (8.5 m^3 to 100 Pa, 10 g of N2) in about 2.5 s through 3e-4 m^2 from 7 s,
+# once the tubes and the torus are up and the lens hoisted into the torus (joints below).
 valves:
   - {name: tube_1_inlet, compartment: tube_1_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
   - {name: tube_2_inlet, compartment: tube_2_0, mode: regulator, supply_pressure_pa: 200000.0, supply_temperature_k: 293.15, area_m2: 2.0e-5, discharge_coefficient: 0.6, target_pressure_pa: 23600.0}
@@ -121,21 +123,27 @@ valve_schedule:                       # tubes and torus first, then the lens
   - {time_s: 0.0, valve: torus_inlet_0, action: open}
   - {time_s: 0.0, valve: torus_inlet_8, action: open}
   - {time_s: 0.0, valve: torus_inlet_16, action: open}
-  - {time_s: 4.0, valve: lens_inlet, action: open}
+  - {time_s: 7.0, valve: lens_inlet, action: open}
 
 # Slack residual 1e-5 (not the default 1e-3): the stowed lens is drawn in to half its size, and at
 # 1e-3 the residual stiffness of its slack, strongly compressed triangles stores 4.6 kJ (SVK energy
 # of Green strains near -0.375) that it releases in the first milliseconds (lens nodes at 28 m/s).
 membrane: {wrinkling: true, slack_residual_factor: 1.0e-5}
 hinges: {enabled: true, exponent_coefficient: 3.12}
-damping: {mass_proportional_ratio: 0.05, reference_frequency_hz: 1.0, stiffness_proportional_ratio: 2.0e-6}
+# Mass-proportional damping 0.5 % at 1 Hz (was 5 %): in orbit it is a drag on rigid motion, and
+# at 5 % hoisting the 10 kg lens buckled a deployed tube.
+damping: {mass_proportional_ratio: 0.005, reference_frequency_hz: 1.0, stiffness_proportional_ratio: 2.0e-6}
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
-joints: {closing_time_s: 1.0, cables_take_up_slack: false}  # stowed cables drawn in to their design length over 1 s, the work booked (the tube-torus ties start at it; true: cables take up slack)
+# The stowed lens sits on top of the folded tubes, the torus at the bottom: its 24 cables are
+# paid out freely while the tubes and the torus deploy (0-3.5 s), then reeled in to their design
+# length over 3 s, hoisting the lens into the torus (the reel's work is booked). Drawn in from
+# t = 0, or taking up slack, they held the torus down and no tube deployed (docs/VALIDATION.md 3).
+joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5}
 gravity: {enabled: false}
-# The stowed fold stores 608 J of strain energy (tube bands sheared by their crease gap): it is
-# relaxed by kinetic damping before t = 0 with the valves shut (103 steps, 56 J left), instead of
-# being released as a 25 m/s collapse of the crease rings (docs/VALIDATION.md 3).
-integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 8.0, threads: 0, relaxation_steps: 20000}
+# The stowed fold stores 604 J of strain energy (tube bands sheared by their crease gap): it is
+# relaxed by kinetic damping before t = 0 with the valves shut (9,677 steps, 28 J left), instead
+# of being released as a 25 m/s collapse of the crease rings (docs/VALIDATION.md 3).
+integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 10.0, threads: 0, relaxation_steps: 20000}
 output:
   frame_interval_s: 0.05
   history_interval_s: 0.005

@@ -264,6 +264,51 @@ TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
   EXPECT_DOUBLE_EQ(term.restLengths()[0], 2.5);
 }
 
+// joints.cables_reel_in_at_s: a cable stowed at 3 m (design 1 m) is paid out freely before the
+// reel starts (no force while its ends part to 5 m, its rest length follows them), then is reeled
+// in linearly from the 5 m reached to the design length over closing_time_s: taut against ends
+// held at 5 m with T = k (5 - r(t)), and the reel's work U(x, r_new) - U(x, r_old) is reported
+// as driven work (over the reel-in, the energy it stored in the held cable).
+TEST(Simulator, CablePaidOutThenReeledIn) {
+  Model model;
+  model.cables.bar_node.resize(2, 1);
+  model.cables.bar_node << 0, 1;
+  model.cables.bar_rest_length.setConstant(1, 1.0);
+  model.cables.bar_axial_stiffness.setConstant(1, 1000.0);
+  model.cables.bar_folded_excess.setConstant(1, 2.0);  // stowed at 3 m
+  model.cables.reel_in_at_s = 2.0;
+  model.cables.closing_time_s = 1.0;
+  State state;
+  state.node_position = Positions::Zero(3, 2);
+  CableTerm term;
+  double driven = 0.0;
+  auto at = [&](double l, double t, long long steps) {
+    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
+    state.steps = steps;
+    StepContext ctx{model, state, t, 1e-3};
+    Forces f = Forces::Zero(3, 2);
+    const double e = term.compute(ctx, f);
+    driven += term.drivenWork();
+    return std::make_pair(e, f(0, 0));
+  };
+  EXPECT_EQ(at(3.0, 0.0, 0).first, 0.0);
+  for (int k = 1; k <= 20; ++k) {  // the ends part to 5 m before the reel starts: paid out
+    const auto ef = at(3.0 + 0.1 * k, 0.1 * k * 1.9 / 2.0, k);
+    EXPECT_EQ(ef.first, 0.0);
+    EXPECT_EQ(ef.second, 0.0);
+  }
+  EXPECT_NEAR(term.restLengths()[0], 5.0, 1e-12);
+  EXPECT_EQ(driven, 0.0);  // paying out (at zero tension) does no work
+  const auto half = at(5.0, 2.5, 21);  // half-way: rest 5 - 0.5 x 4 = 3 m
+  EXPECT_NEAR(term.restLengths()[0], 3.0, 1e-12);
+  EXPECT_NEAR(half.second, 1000.0 * 2.0, 1e-9);
+  EXPECT_NEAR(half.first, 0.5 * 1000.0 * 2.0 * 2.0, 1e-9);
+  const auto done = at(5.0, 3.5, 22);  // reeled in: the design length
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 1.0);
+  EXPECT_NEAR(done.first, 0.5 * 1000.0 * 4.0 * 4.0, 1e-9);
+  EXPECT_NEAR(driven, done.first, 1e-9);  // all of the stored energy came from the reel
+}
+
 TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   Scenario s = filmScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);

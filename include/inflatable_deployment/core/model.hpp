@@ -44,6 +44,7 @@ struct BarModel {
   Eigen::VectorXd bar_folded_excess;        ///< folded length - L0 [m] (num_bars; cables: max(0, .)), closed over closing_time_s
   double closing_time_s = 0.0;              ///< JointParams::closing_time_s [s]
   bool take_up_slack = false;               ///< JointParams::cables_take_up_slack (cables only)
+  double reel_in_at_s = 0.0;                ///< JointParams::cables_reel_in_at_s (cables only) [s]
   int numBars() const { return static_cast<int>(bar_node.cols()); }
 };
 

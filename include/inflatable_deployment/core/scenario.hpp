@@ -224,8 +224,13 @@ struct JointParams {
   /// rest length max(design, shortest end-to-end distance so far), so a cable never pulls its
   /// ends together and is taut once they part again (energy-neutral: the rest length changes
   /// only while the cable is slack; forces/cable.hpp). false: drawn in over closing_time_s like
-  /// the ties (the mechanism's work is not booked).
+  /// the ties (the mechanism's work is booked as external work).
   bool cables_take_up_slack = false;
+  /// > 0 (and no take-up): the cables are paid out freely (rest length max(stowed, end-to-end
+  /// distance): no tension) until this time, then reeled in linearly from the rest length reached
+  /// to the design length over closing_time_s, like a deployment mechanism that hoists the lens
+  /// into the torus once the structure carrying it is up [s]. 0: drawn in from t = 0.
+  double cables_reel_in_at_s = 0.0;
   void validate(const std::string& key) const;
 };
 

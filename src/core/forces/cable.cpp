@@ -58,6 +58,7 @@ void BarClosingWork::update(const BarModel& bars, bool tension_only, const Posit
 
 double CableTerm::compute(StepContext& ctx, Forces& force) {
   const BarModel& bars = ctx.model.cables;
+  if (!bars.take_up_slack && bars.reel_in_at_s > 0.0) return payOutThenReelIn(ctx, force);
   if (!bars.take_up_slack) {
     const double energy = computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
     closing_.update(bars, true, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
@@ -80,6 +81,47 @@ double CableTerm::compute(StepContext& ctx, Forces& force) {
     if (l < rest) rest = std::max(bars.bar_rest_length(b), l);  // slack: take it up
     energy += addBarForce(na, nb, rest, bars.bar_axial_stiffness(b), true, x, &force);
   }
+  return energy;
+}
+
+double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
+  const BarModel& bars = ctx.model.cables;
+  const Positions& x = ctx.state.node_position;
+  const int num = bars.numBars();
+  const auto n = static_cast<std::size_t>(num);
+  if (ctx.state.steps == 0 || rest_.size() != n) {  // a new run: the stowed lengths
+    rest_.assign(n, 0.0);
+    reel_from_.assign(n, 0.0);
+    for (int b = 0; b < num; ++b) {
+      const double excess = bars.bar_folded_excess.size() == num ? bars.bar_folded_excess(b) : 0.0;
+      rest_[static_cast<std::size_t>(b)] = bars.bar_rest_length(b) + excess;
+    }
+    reeling_ = false;
+  }
+  const double t = ctx.time_s;
+  if (t >= bars.reel_in_at_s && !reeling_) {  // the reel starts from the lengths paid out
+    reel_from_ = rest_;
+    reeling_ = true;
+  }
+  const double left = bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s) : 0.0;
+  double energy = 0.0, driven = 0.0;
+  for (int b = 0; b < num; ++b) {
+    const auto q = static_cast<std::size_t>(b);
+    const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
+    const double k = bars.bar_axial_stiffness(b);
+    const double before = addBarForce(na, nb, rest_[q], k, true, x, nullptr);
+    if (reeling_) {
+      rest_[q] = bars.bar_rest_length(b) + left * (reel_from_[q] - bars.bar_rest_length(b));
+    } else {
+      rest_[q] = std::max(rest_[q], (x.col(nb) - x.col(na)).norm());  // paid out: never taut
+    }
+    const double e = addBarForce(na, nb, rest_[q], k, true, x, &force);
+    // Only the reel does work: paying out happens at zero tension (booking U(x, r_old) there, the
+    // stretch of one step's motion at k = E A / L0, came to -300 J over a second of the antenna).
+    if (reeling_) driven += e - before;
+    energy += e;
+  }
+  driven_ = ctx.state.steps > 0 ? driven : 0.0;
   return energy;
 }
 
