@@ -224,17 +224,25 @@ TEST(Simulator, CablesAreTensionOnly) {
   EXPECT_GT(computeBarForces(bars, false, x, f), 0.0);  // a tie pushes back
 }
 
-// joints.cables_take_up_slack: a cable stowed at 3 m with a 1 m design length never pulls while
-// its ends approach (0 force, 0 energy: the rest length follows them down), is taut at the
-// shortest distance reached once they part again (T = k (l - l_min)), stops at its design length,
-// and starts again from the stowed length on a new run (steps = 0).
-TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
+// One cable between nodes 0 and 1: design length 1 m, k = 1000 N/m, stowed at 3 m.
+namespace {
+Model oneStowedCable() {
   Model model;
   model.cables.bar_node.resize(2, 1);
   model.cables.bar_node << 0, 1;
   model.cables.bar_rest_length.setConstant(1, 1.0);
   model.cables.bar_axial_stiffness.setConstant(1, 1000.0);
-  model.cables.bar_folded_excess.setConstant(1, 2.0);  // stowed at 3 m
+  model.cables.bar_folded_excess.setConstant(1, 2.0);
+  return model;
+}
+}  // namespace
+
+// joints.cables_take_up_slack: a cable stowed at 3 m with a 1 m design length never pulls while
+// its ends approach (0 force, 0 energy: the rest length follows them down), is taut at the
+// shortest distance reached once they part again (T = k (l - l_min)), stops at its design length,
+// and starts again from the stowed length on a new run (steps = 0).
+TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
+  Model model = oneStowedCable();
   model.cables.take_up_slack = true;
   State state;
   state.node_position = Positions::Zero(3, 2);
@@ -270,12 +278,7 @@ TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
 // held at 5 m with T = k (5 - r(t)), and the reel's work U(x, r_new) - U(x, r_old) is reported
 // as driven work (over the reel-in, the energy it stored in the held cable).
 TEST(Simulator, CablePaidOutThenReeledIn) {
-  Model model;
-  model.cables.bar_node.resize(2, 1);
-  model.cables.bar_node << 0, 1;
-  model.cables.bar_rest_length.setConstant(1, 1.0);
-  model.cables.bar_axial_stiffness.setConstant(1, 1000.0);
-  model.cables.bar_folded_excess.setConstant(1, 2.0);  // stowed at 3 m
+  Model model = oneStowedCable();
   model.cables.reel_in_at_s = 2.0;
   model.cables.closing_time_s = 1.0;
   State state;
