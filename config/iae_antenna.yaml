@@ -138,7 +138,9 @@ contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.
 # paid out freely while the tubes and the torus deploy (0-3.5 s), then reeled in to their design
 # length over 3 s, hoisting the lens into the torus (the reel's work is booked). Drawn in from
 # t = 0, or taking up slack, they held the torus down and no tube deployed (docs/VALIDATION.md 3).
-joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5}
+# The reel slips above 2 N per cable: without the limit, the lens caught between the tubes was
+# dragged through them and the torus collapsed in 2 of 3 runs differing at round-off.
+joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5, cables_reel_tension_n: 2.0}
 gravity: {enabled: false}
 # The stowed fold stores 604 J of strain energy (tube bands sheared by their crease gap): it is
 # relaxed by kinetic damping before t = 0 with the valves shut (9,677 steps, 28 J left), instead

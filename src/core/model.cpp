@@ -163,6 +163,7 @@ void buildCables(const Assembly& assembly, Model& model) {
   model.cables.closing_time_s = model.scenario.joints.closing_time_s;
   model.cables.take_up_slack = model.scenario.joints.cables_take_up_slack;
   model.cables.reel_in_at_s = model.scenario.joints.cables_reel_in_at_s;
+  model.cables.reel_tension_n = model.scenario.joints.cables_reel_tension_n;
   for (int c = 0; c < num; ++c) {
     const CableElement& cable = assembly.cables[c];
     const std::string key = "assembly.cables[" + toText(c) + "]";

@@ -221,6 +221,7 @@ void ContactParams::validate(const std::string& key) const {
 void JointParams::validate(const std::string& key) const {
   requireNonNegative(key + ".closing_time_s", closing_time_s, "[s]");
   requireNonNegative(key + ".cables_reel_in_at_s", cables_reel_in_at_s, "[s]");
+  requireNonNegative(key + ".cables_reel_tension_n", cables_reel_tension_n, "[N]");
 }
 
 void GravityParams::validate(const std::string& key) const {

@@ -320,6 +320,7 @@ Scenario convert(const YAML::Node& root) {
     j.get("closing_time_s", s.joints.closing_time_s);
     j.get("cables_take_up_slack", s.joints.cables_take_up_slack);
     j.get("cables_reel_in_at_s", s.joints.cables_reel_in_at_s);
+    j.get("cables_reel_tension_n", s.joints.cables_reel_tension_n);
     j.finish();
   }
   {

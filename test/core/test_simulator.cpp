@@ -312,6 +312,36 @@ TEST(Simulator, CablePaidOutThenReeledIn) {
   EXPECT_NEAR(driven, done.first, 1e-9);  // all of the stored energy came from the reel
 }
 
+// joints.cables_reel_tension_n: reeling in against ends held at 5 m, the reel slips at its limit
+// (100 N here: T = 100 N, not 2000 N, half-way and after the reel time); once the ends come within
+// the design length the cable locks there and is a plain cable again (no slip at 1000 N).
+TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = 2.0;
+  model.cables.closing_time_s = 1.0;
+  model.cables.reel_tension_n = 100.0;
+  State state;
+  state.node_position = Positions::Zero(3, 2);
+  CableTerm term;
+  auto at = [&](double l, double t, long long steps) {
+    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
+    state.steps = steps;
+    StepContext ctx{model, state, t, 1e-3};
+    Forces f = Forces::Zero(3, 2);
+    term.compute(ctx, f);
+    return f(0, 0);
+  };
+  at(3.0, 0.0, 0);
+  at(5.0, 1.0, 1);                                 // paid out to 5 m
+  EXPECT_NEAR(at(5.0, 2.5, 2), 100.0, 1e-9);       // half-way: slipping at the limit
+  EXPECT_NEAR(term.restLengths()[0], 4.9, 1e-12);
+  EXPECT_NEAR(at(5.0, 3.5, 3), 100.0, 1e-9);       // the reel time is over: still at the limit
+  EXPECT_NEAR(at(3.0, 3.6, 4), 100.0, 1e-9);       // the load comes up: reeled in behind it
+  at(1.05, 3.7, 5);                                // within the design length + T / k: locked
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 1.0);
+  EXPECT_NEAR(at(2.0, 3.8, 6), 1000.0, 1e-9);      // a plain cable again: T = k (2 - 1)
+}
+
 TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   Scenario s = filmScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);

@@ -45,6 +45,7 @@ struct BarModel {
   double closing_time_s = 0.0;              ///< JointParams::closing_time_s [s]
   bool take_up_slack = false;               ///< JointParams::cables_take_up_slack (cables only)
   double reel_in_at_s = 0.0;                ///< JointParams::cables_reel_in_at_s (cables only) [s]
+  double reel_tension_n = 0.0;              ///< JointParams::cables_reel_tension_n (cables only) [N]
   int numBars() const { return static_cast<int>(bar_node.cols()); }
 };
 

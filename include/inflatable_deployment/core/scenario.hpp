@@ -231,6 +231,10 @@ struct JointParams {
   /// to the design length over closing_time_s, like a deployment mechanism that hoists the lens
   /// into the torus once the structure carrying it is up [s]. 0: drawn in from t = 0.
   double cables_reel_in_at_s = 0.0;
+  /// > 0: the reel's tension limit per cable [N]: while reeling in, a cable pulled harder than
+  /// this pays out (a slip clutch) instead of dragging a snagged load through the structure; it
+  /// locks at its design length once reeled in. 0: no limit.
+  double cables_reel_tension_n = 0.0;
   void validate(const std::string& key) const;
 };
 

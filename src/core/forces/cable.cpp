@@ -111,7 +111,13 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     const double k = bars.bar_axial_stiffness(b);
     const double before = addBarForce(na, nb, rest_[q], k, true, x, nullptr);
     if (reeling_) {
-      rest_[q] = bars.bar_rest_length(b) + left * (reel_from_[q] - bars.bar_rest_length(b));
+      const double design = bars.bar_rest_length(b);
+      if (rest_[q] > design) {  // still reeling in; locked at the design length once there
+        double r = design + left * (reel_from_[q] - design);
+        // A slip clutch: pulled harder than the limit, the reel gives line out.
+        if (bars.reel_tension_n > 0.0 && k > 0.0) r = std::max(r, (x.col(nb) - x.col(na)).norm() - bars.reel_tension_n / k);
+        rest_[q] = std::max(design, r);
+      }
     } else {
       rest_[q] = std::max(rest_[q], (x.col(nb) - x.col(na)).norm());  // paid out: never taut
     }
