@@ -235,6 +235,18 @@ Model oneStowedCable() {
   model.cables.bar_folded_excess.setConstant(1, 2.0);
   return model;
 }
+
+// That cable's term evaluated at time t with node 0 at the origin and node 1 at (l, 0, 0):
+// (energy [J], force on node 0 along +x, towards node 1 [N]).
+std::pair<double, double> cableAt(CableTerm& term, const Model& model, State& state, double l, double t, long long steps) {
+  state.node_position = Positions::Zero(3, 2);
+  state.node_position.col(1) = Vec3(l, 0.0, 0.0);
+  state.steps = steps;
+  StepContext ctx{model, state, t, 1e-3};
+  Forces f = Forces::Zero(3, 2);
+  const double e = term.compute(ctx, f);
+  return std::make_pair(e, f(0, 0));
+}
 }  // namespace
 
 // joints.cables_take_up_slack: a cable stowed at 3 m with a 1 m design length never pulls while
@@ -245,16 +257,8 @@ TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
   Model model = oneStowedCable();
   model.cables.take_up_slack = true;
   State state;
-  state.node_position = Positions::Zero(3, 2);
   CableTerm term;
-  auto at = [&](double l, long long steps) {
-    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
-    state.steps = steps;
-    StepContext ctx{model, state, 0.0, 1e-3};
-    Forces f = Forces::Zero(3, 2);
-    const double e = term.compute(ctx, f);
-    return std::make_pair(e, f(0, 0));  // force on node 0 along +x (towards node 1)
-  };
+  auto at = [&](double l, long long steps) { return cableAt(term, model, state, l, 0.0, steps); };
   EXPECT_EQ(at(3.0, 0).first, 0.0);
   for (double l : {2.8, 2.2, 1.7}) {
     const auto r = at(l, 1);
@@ -282,17 +286,12 @@ TEST(Simulator, CablePaidOutThenReeledIn) {
   model.cables.reel_in_at_s = 2.0;
   model.cables.closing_time_s = 1.0;
   State state;
-  state.node_position = Positions::Zero(3, 2);
   CableTerm term;
   double driven = 0.0;
   auto at = [&](double l, double t, long long steps) {
-    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
-    state.steps = steps;
-    StepContext ctx{model, state, t, 1e-3};
-    Forces f = Forces::Zero(3, 2);
-    const double e = term.compute(ctx, f);
+    const auto ef = cableAt(term, model, state, l, t, steps);
     driven += term.drivenWork();
-    return std::make_pair(e, f(0, 0));
+    return ef;
   };
   EXPECT_EQ(at(3.0, 0.0, 0).first, 0.0);
   for (int k = 1; k <= 20; ++k) {  // the ends part to 5 m before the reel starts: paid out
@@ -321,16 +320,8 @@ TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
   model.cables.closing_time_s = 1.0;
   model.cables.reel_tension_n = 100.0;
   State state;
-  state.node_position = Positions::Zero(3, 2);
   CableTerm term;
-  auto at = [&](double l, double t, long long steps) {
-    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
-    state.steps = steps;
-    StepContext ctx{model, state, t, 1e-3};
-    Forces f = Forces::Zero(3, 2);
-    term.compute(ctx, f);
-    return f(0, 0);
-  };
+  auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps).second; };
   at(3.0, 0.0, 0);
   at(5.0, 1.0, 1);                                 // paid out to 5 m
   EXPECT_NEAR(at(5.0, 2.5, 2), 100.0, 1e-9);       // half-way: slipping at the limit

@@ -35,10 +35,16 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
     // Code 2 x joint + side of each tie's two ends, joints numbered in order of appearance.
     std::vector<std::string> joints;
     std::vector<int> code_a(assembly.ties.size());
+    std::vector<double> reach;  // per joint: its longest tie [m]
     for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
       const auto it = std::find(joints.begin(), joints.end(), assembly.ties[t].joint);
       code_a[t] = 2 * static_cast<int>(it - joints.begin());
-      if (it == joints.end()) joints.push_back(assembly.ties[t].joint);
+      if (it == joints.end()) {
+        joints.push_back(assembly.ties[t].joint);
+        reach.push_back(0.0);
+      }
+      double& longest = reach[static_cast<std::size_t>(code_a[t] / 2)];
+      longest = std::max(longest, assembly.ties[t].rest_length_m);
     }
     auto mark = [&](int n, int code) {
       if (n >= 0 && n < num_nodes && e.joint[static_cast<std::size_t>(n)] < 0) e.joint[static_cast<std::size_t>(n)] = code;
@@ -63,12 +69,8 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
       }
       return -1;
     };
-    std::vector<int> region;
     for (std::size_t t = 0; t < assembly.ties.size(); ++t) {
-      double reach = 0.0;
-      for (std::size_t u = 0; u < assembly.ties.size(); ++u) {
-        if (code_a[u] == code_a[t]) reach = std::max(reach, assembly.ties[u].rest_length_m);
-      }
+      const double joint_reach = reach[static_cast<std::size_t>(code_a[t] / 2)];
       for (int side = 0; side < 2; ++side) {
         const int own = side == 0 ? assembly.ties[t].node_a : assembly.ties[t].node_b;
         const int other = side == 0 ? assembly.ties[t].node_b : assembly.ties[t].node_a;
@@ -76,10 +78,11 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
         if (member < 0 || other < 0 || other >= num_nodes) continue;
         const MemberMesh& mm = assembly.members[static_cast<std::size_t>(member)];
         for (int n = mm.first_node; n < mm.first_node + mm.num_nodes; ++n) {
-          if ((assembly.unstressed.col(n) - assembly.unstressed.col(other)).norm() <= reach) mark(n, code_a[t] + side);
+          if ((assembly.unstressed.col(n) - assembly.unstressed.col(other)).norm() <= joint_reach) mark(n, code_a[t] + side);
         }
       }
     }
+    std::vector<int> region;
     for (int n = 0; n < num_nodes; ++n) {
       if (e.joint[static_cast<std::size_t>(n)] >= 0) region.push_back(n);
     }

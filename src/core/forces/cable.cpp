@@ -38,6 +38,16 @@ double barForces(const BarModel& bars, bool tension_only, const Positions& x, Fo
   return energy;
 }
 
+/// The stowed rest lengths: design + folded excess (design alone without an excess vector) [m].
+std::vector<double> stowedRestLengths(const BarModel& bars) {
+  const int num = bars.numBars();
+  std::vector<double> rest(static_cast<std::size_t>(num));
+  for (int b = 0; b < num; ++b) {
+    rest[static_cast<std::size_t>(b)] = bars.bar_rest_length(b) + (bars.bar_folded_excess.size() == num ? bars.bar_folded_excess(b) : 0.0);
+  }
+  return rest;
+}
+
 }  // namespace
 
 double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s) {
@@ -62,17 +72,13 @@ double CableTerm::compute(StepContext& ctx, Forces& force) {
   if (!bars.take_up_slack) {
     const double energy = computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
     closing_.update(bars, true, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
+    driven_ = closing_.lastWork();
     return energy;
   }
   const Positions& x = ctx.state.node_position;
   const int num = bars.numBars();
-  if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) {  // a new run: the stowed lengths
-    rest_.resize(static_cast<std::size_t>(num));
-    for (int b = 0; b < num; ++b) {
-      const double excess = bars.bar_folded_excess.size() == num ? bars.bar_folded_excess(b) : 0.0;
-      rest_[static_cast<std::size_t>(b)] = bars.bar_rest_length(b) + excess;
-    }
-  }
+  driven_ = 0.0;  // taking up slack changes the rest length only at zero tension
+  if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) rest_ = stowedRestLengths(bars);  // a new run
   double energy = 0.0;
   for (int b = 0; b < num; ++b) {
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
@@ -88,14 +94,8 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
   const BarModel& bars = ctx.model.cables;
   const Positions& x = ctx.state.node_position;
   const int num = bars.numBars();
-  const auto n = static_cast<std::size_t>(num);
-  if (ctx.state.steps == 0 || rest_.size() != n) {  // a new run: the stowed lengths
-    rest_.assign(n, 0.0);
-    reel_from_.assign(n, 0.0);
-    for (int b = 0; b < num; ++b) {
-      const double excess = bars.bar_folded_excess.size() == num ? bars.bar_folded_excess(b) : 0.0;
-      rest_[static_cast<std::size_t>(b)] = bars.bar_rest_length(b) + excess;
-    }
+  if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) {  // a new run: the stowed lengths
+    rest_ = stowedRestLengths(bars);
     reeling_ = false;
   }
   const double t = ctx.time_s;
@@ -109,7 +109,7 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     const auto q = static_cast<std::size_t>(b);
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
     const double k = bars.bar_axial_stiffness(b);
-    const double before = addBarForce(na, nb, rest_[q], k, true, x, nullptr);
+    const double before = reeling_ ? addBarForce(na, nb, rest_[q], k, true, x, nullptr) : 0.0;
     if (reeling_) {
       const double design = bars.bar_rest_length(b);
       if (rest_[q] > design) {  // still reeling in; locked at the design length once there

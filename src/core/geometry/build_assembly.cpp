@@ -293,22 +293,21 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
       if (k > 1) {
         // Band 0 continues the fixed round base along the design axis (base and first crease ring
         // aligned: the band is not twisted). The last segment comes down from the third crease into
-        // the folded torus section at this azimuth, its tip centre where its ties match their design
-        // lengths best (tubeTipShift); the third crease is tube_fold_drift_m x 2 further out than
+        // the folded torus section at this azimuth, its tip ring where the ball joint's ties are at
+        // their design length (tubeTipJoint); the third crease is tube_fold_drift_m x 2 further out than
         // the first, one segment length L_s from the tip; the bottom crease between the first and
         // the third is the lower intersection of the two circles of radius L_s (a vertical fold).
         // Every segment keeps its length L_s.
         const int sections = static_cast<int>(g_torus.rings.size());
         const IndexList& section = g_torus.rings[static_cast<size_t>(static_cast<int>(i) * sections / 3)];
-        Vec3 tip = Vec3::Zero();
-        for (int id : section) tip += g_torus.folded.col(id) / static_cast<double>(section.size());
+        Vec3 target = Vec3::Zero();  // the section's centroid: the tip starts there
+        for (int id : section) target += g_torus.folded.col(id) / static_cast<double>(section.size());
+        Vec3 tip = target;
         const double ls = m.length_m / k;
         const Vec3 first = base + ls * p.e3;
         const double r1 = first.dot(er), z1 = first.z();
         const double r3 = r1 + 2.0 * o.tube_fold_drift_m;
         const MemberGeometry round = g;
-        Vec3 target = Vec3::Zero();
-        for (int id : section) target += g_torus.folded.col(id) / static_cast<double>(section.size());
         TipJoint joint;
         for (int pass = 0; pass < 4; ++pass) {  // the tip's direction depends on where it is
           const double r_tip = tip.dot(er), z_tip = tip.z();
@@ -372,7 +371,7 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
     const MemberMesh& mm = as.members[static_cast<size_t>(index[t])];
     for (int id : mm.rings.front()) as.fixed_nodes.push_back(id);
     const std::string joint = t->name + "_torus";
-    if (!tube_ties[i].empty()) {  // folded: the partners that match the stowed joint
+    if (!tube_ties[i].empty()) {  // folded: the ball joint of tubeTipJoint
       const int torus0 = as.members[static_cast<size_t>(torus_member)].first_node;
       for (const Tie& local : tube_ties[i]) as.ties.push_back(Tie{local.node_a + mm.first_node, local.node_b + torus0, local.rest_length_m, joint});
     } else {

@@ -49,18 +49,17 @@ class CableTerm : public ForceTerm {
   double compute(StepContext& ctx, Forces& force) override;
   /// Current rest lengths with take-up [m] (empty until the first compute()).
   const std::vector<double>& restLengths() const { return rest_; }
-  double drivenWork() const override { return bars_driven() ? driven_ : closing_.lastWork(); }
+  double drivenWork() const override { return driven_; }
 
  private:
   /// BarModel::reel_in_at_s > 0: paid out (rest length max(rest, distance)) before that time,
   /// then reeled in linearly to the design length over closing_time_s; the reel's work
   /// U(x, r_new) - U(x, r_old) is booked as driven work.
   double payOutThenReelIn(StepContext& ctx, Forces& force);
-  bool bars_driven() const { return !reel_from_.empty(); }
   std::vector<double> rest_;
   std::vector<double> reel_from_;
   bool reeling_ = false;
-  double driven_ = 0.0;
+  double driven_ = 0.0;      ///< the last compute()'s driven work, whatever the mode [J]
   BarClosingWork closing_;
 };
 
