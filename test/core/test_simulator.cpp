@@ -236,6 +236,15 @@ Model oneStowedCable() {
   return model;
 }
 
+// Steps `sim` from a reset `state` `steps` times; the largest energy-balance error on the way
+// (stops at a pause, which the caller asserts against).
+double worstBalanceOver(Simulator& sim, State& state, int steps) {
+  sim.reset(state);
+  double worst = 0.0;
+  for (int k = 0; k < steps && sim.step(state); ++k) worst = std::max(worst, state.energy.balance_relative_error);
+  return worst;
+}
+
 // That cable's term evaluated at time t with node 0 at the origin and node 1 at (l, 0, 0):
 // (energy [J], force on node 0 along +x, towards node 1 [N]).
 std::pair<double, double> cableAt(CableTerm& term, const Model& model, State& state, double l, double t, long long steps) {
@@ -370,12 +379,8 @@ TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   s.integrator.safety_factor = 0.25;
   Simulator sim(std::make_shared<const Model>(buildModel(s, b)));
   State state;
-  sim.reset(state);
-  double worst = 0.0;
-  for (int k = 0; k < 3000; ++k) {
-    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
-    worst = std::max(worst, state.energy.balance_relative_error);
-  }
+  const double worst = worstBalanceOver(sim, state, 3000);
+  ASSERT_FALSE(state.pause.paused) << state.pause.reason;
   std::printf("cable + tie run: max balance error %.3g\n", worst);
   EXPECT_LT(worst, 1e-2);
 }
@@ -399,12 +404,8 @@ TEST(Simulator, ClosingTieWorkIsBookedAsExternalWork) {
   s.joints.closing_time_s = 1500 * dt;
   Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
   State state;
-  sim.reset(state);
-  double worst = 0.0;
-  for (int k = 0; k < 3000; ++k) {
-    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
-    worst = std::max(worst, state.energy.balance_relative_error);
-  }
+  const double worst = worstBalanceOver(sim, state, 3000);
+  ASSERT_FALSE(state.pause.paused) << state.pause.reason;
   const EnergyState& e = state.energy;
   std::printf("closing tie: external work %.4g J, kinetic %.4g J, strain %.4g J, dissipated %.4g J, max balance error %.3g\n",
               e.external_work, e.kinetic, e.strain, e.dissipated, worst);
