@@ -56,7 +56,7 @@ members:
     rings: 8                          # per surface, plus the apex; the rim is shared
     nodes_per_ring: 24
     refinement: 1
-    fold: {pattern: lens_fold, fold_ratio: 0.5, sides: 24, meridional_folds: 2, canopy_offset_m: 0.001}
+    fold: {pattern: lens_fold, fold_ratio: 0.5, sides: 24, canopy_offset_m: 0.001}
 
 gas:
   specific_gas_constant_j_kgk: 296.798   # nitrogen

@@ -34,6 +34,7 @@ StableStepEstimate estimateStableTimeStep(const Model& model) {
   // antenna oscillated beyond the limit and grew over 200 steps).
   Eigen::VectorXd row = Eigen::VectorXd::Zero(model.numNodes());
   addBarRows(model.cables, row);
+  addBarRows(model.restraints, row);
   addBarRows(model.ties, row);
   double omega_b2 = 0.0;
   for (int i = 0; i < model.numNodes(); ++i) {

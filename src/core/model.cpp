@@ -153,35 +153,45 @@ void checkNode(int node, int num_nodes, const std::string& key) {
   if (node < 0 || node >= num_nodes) throw ConfigError(key, toText(node), "a node index in [0, " + toText(num_nodes) + ")");
 }
 
-/// Cables: E A / L0, half of rho A L0 to each end.
-void buildCables(const Assembly& assembly, Model& model) {
-  const int num = static_cast<int>(assembly.cables.size());
-  model.cables.bar_node.resize(2, num);
-  model.cables.bar_rest_length.resize(num);
-  model.cables.bar_axial_stiffness.resize(num);
-  model.cables.bar_folded_excess.setZero(num);
-  model.cables.closing_time_s = model.scenario.joints.closing_time_s;
-  model.cables.take_up_slack = model.scenario.joints.cables_take_up_slack;
-  model.cables.reel_in_at_s = model.scenario.joints.cables_reel_in_at_s;
-  model.cables.reel_tension_n = model.scenario.joints.cables_reel_tension_n;
+/// Cables (and restraint cords): E A / L0, half of rho A L0 to each end.
+void buildCableBars(const std::vector<CableElement>& elements, const std::string& what, int num_nodes, BarModel& bars,
+                    Eigen::VectorXd& node_mass) {
+  const int num = static_cast<int>(elements.size());
+  bars.bar_node.resize(2, num);
+  bars.bar_rest_length.resize(num);
+  bars.bar_axial_stiffness.resize(num);
+  bars.bar_folded_excess.setZero(num);
   for (int c = 0; c < num; ++c) {
-    const CableElement& cable = assembly.cables[c];
-    const std::string key = "assembly.cables[" + toText(c) + "]";
-    checkNode(cable.node_a, model.numNodes(), key + ".node_a");
-    checkNode(cable.node_b, model.numNodes(), key + ".node_b");
+    const CableElement& cable = elements[static_cast<size_t>(c)];
+    const std::string key = "assembly." + what + "[" + toText(c) + "]";
+    checkNode(cable.node_a, num_nodes, key + ".node_a");
+    checkNode(cable.node_b, num_nodes, key + ".node_b");
     if (!(cable.rest_length_m > 0) || !(cable.area_m2 > 0) || !(cable.youngs_modulus_pa > 0)) {
       throw ConfigError(key, "L0=" + toText(cable.rest_length_m) + " A=" + toText(cable.area_m2) + " E=" + toText(cable.youngs_modulus_pa),
                         "positive rest length, area and modulus");
     }
-    model.cables.bar_node.col(c) << cable.node_a, cable.node_b;
-    model.cables.bar_rest_length(c) = cable.rest_length_m;
-    model.cables.bar_axial_stiffness(c) = cable.youngs_modulus_pa * cable.area_m2 / cable.rest_length_m;
+    bars.bar_node.col(c) << cable.node_a, cable.node_b;
+    bars.bar_rest_length(c) = cable.rest_length_m;
+    bars.bar_axial_stiffness(c) = cable.youngs_modulus_pa * cable.area_m2 / cable.rest_length_m;
+    const double half_mass = 0.5 * cable.density_kg_m3 * cable.area_m2 * cable.rest_length_m;
+    node_mass(cable.node_a) += half_mass;
+    node_mass(cable.node_b) += half_mass;
+  }
+}
+
+void buildCables(const Assembly& assembly, Model& model) {
+  buildCableBars(assembly.cables, "cables", model.numNodes(), model.cables, model.node_mass);
+  model.cables.closing_time_s = model.scenario.joints.closing_time_s;
+  model.cables.take_up_slack = model.scenario.joints.cables_take_up_slack;
+  model.cables.reel_in_at_s = model.scenario.joints.cables_reel_in_at_s;
+  model.cables.reel_tension_n = model.scenario.joints.cables_reel_tension_n;
+  for (int c = 0; c < model.cables.numBars(); ++c) {
+    const CableElement& cable = assembly.cables[static_cast<size_t>(c)];
     model.cables.bar_folded_excess(c) =
         std::max(0.0, (assembly.folded.col(cable.node_a) - assembly.folded.col(cable.node_b)).norm() - cable.rest_length_m);
-    const double half_mass = 0.5 * cable.density_kg_m3 * cable.area_m2 * cable.rest_length_m;
-    model.node_mass(cable.node_a) += half_mass;
-    model.node_mass(cable.node_b) += half_mass;
   }
+  buildCableBars(assembly.restraints, "restraints", model.numNodes(), model.restraints, model.node_mass);
+  model.restraints.release_at_s = model.scenario.joints.lens_restraint_release_s;
 }
 
 /// Ties: k_tie = factor x min(node edge stiffness of a, of b) (falls back to the max over the mesh).

@@ -90,9 +90,8 @@ void FoldParams::validate(const std::string& key, MemberType type) const {
         if (!(fold_ratio > 0.0 && fold_ratio <= 1.0))
           throw ConfigError(key + ".fold_ratio", toText(fold_ratio), "a ratio in (0, 1]");
         if (sides < 4 || sides % 2 != 0) throw ConfigError(key + ".sides", toText(sides), "an even integer >= 4");
-        if (meridional_folds < 1) throw ConfigError(key + ".meridional_folds", toText(meridional_folds), "an integer >= 1");
         requirePositive(key + ".canopy_offset_m", canopy_offset_m, "[m]");
-        requireNonNegative(key + ".folded_radius_m", folded_radius_m, "[m]");
+        requireNonNegative(key + ".max_height_m", max_height_m, "[m]");
       }
       break;
   }
@@ -222,6 +221,7 @@ void JointParams::validate(const std::string& key) const {
   requireNonNegative(key + ".closing_time_s", closing_time_s, "[s]");
   requireNonNegative(key + ".cables_reel_in_at_s", cables_reel_in_at_s, "[s]");
   requireNonNegative(key + ".cables_reel_tension_n", cables_reel_tension_n, "[N]");
+  requireNonNegative(key + ".lens_restraint_release_s", lens_restraint_release_s, "[s]");
 }
 
 void GravityParams::validate(const std::string& key) const {

@@ -164,9 +164,8 @@ void readFold(MapReader& r, FoldParams& f) {
   r.get("sides", f.sides);
   r.get("folded_axis_radius_m", f.folded_axis_radius_m);
   r.get("fold_ratio", f.fold_ratio);
-  r.get("meridional_folds", f.meridional_folds);
   r.get("canopy_offset_m", f.canopy_offset_m);
-  r.get("folded_radius_m", f.folded_radius_m);
+  r.get("max_height_m", f.max_height_m);
 }
 
 void readMember(MapReader& r, MemberParams& m) {
@@ -321,6 +320,7 @@ Scenario convert(const YAML::Node& root) {
     j.get("cables_take_up_slack", s.joints.cables_take_up_slack);
     j.get("cables_reel_in_at_s", s.joints.cables_reel_in_at_s);
     j.get("cables_reel_tension_n", s.joints.cables_reel_tension_n);
+    j.get("lens_restraint_release_s", s.joints.lens_restraint_release_s);
     j.finish();
   }
   {

@@ -70,6 +70,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   // Built-in terms
   if (m.numTriangles() > 0) addSlot(std::make_unique<MembraneTerm>(m));
   if (m.cables.numBars() > 0) addSlot(std::make_unique<CableTerm>());
+  if (m.restraints.numBars() > 0) addSlot(std::make_unique<RestraintTerm>());
   if (m.ties.numBars() > 0) addSlot(std::make_unique<TieTerm>());
   if (m.scenario.damping.stiffness_proportional_ratio > 0 && m.numTriangles() > 0) addSlot(std::make_unique<StiffnessDampingTerm>(m));
   if (m.scenario.gravity.enabled) addSlot(std::make_unique<GravityTerm>(m));

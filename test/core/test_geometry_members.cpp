@@ -229,3 +229,30 @@ TEST(GeometryLens, CountsVolumeStrainContact) {
     EXPECT_GT(r[0].min_distance_m, 0.5e-3);
   }
 }
+
+// fold.max_height_m: the lens's folded height budget (default 0.45 m). The fold's amplitudes are
+// scaled to fit it, so a taller budget leaves the edges less shortened (RMS strain down).
+TEST(GeometryLens, MaxHeightSetsTheFoldedHeight) {
+  double previous_rms = 1.0;
+  for (double h : {0.3, 0.45, 0.6}) {
+    MemberParams lens = antennaLens(1, "film");
+    lens.fold.max_height_m = h;
+    const Assembly a = buildAssembly(singleMemberScenario(lens));
+    const auto r = foldReports(a, 0.05);
+    std::printf("lens max_height_m %.2f: height %.4f m, rms strain %.4f, max |strain| %.4f\n", h, r[0].folded_envelope.height_m,
+                r[0].strain.rms, r[0].strain.max_abs);
+    EXPECT_LE(r[0].folded_envelope.height_m, h + 1e-9);
+    EXPECT_GT(r[0].folded_envelope.height_m, 0.6 * h);
+    EXPECT_LT(r[0].strain.rms, previous_rms);
+    EXPECT_LT(r[0].strain.max_tensile, 0.005);
+    previous_rms = r[0].strain.rms;
+  }
+  MemberParams bad = antennaLens(1, "film");
+  bad.fold.max_height_m = -0.1;
+  try {
+    bad.fold.validate("members.lens.fold", MemberType::Lens);
+    ADD_FAILURE() << "a negative max_height_m was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_height_m"), std::string::npos) << e.what();
+  }
+}

@@ -342,6 +342,78 @@ TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
   EXPECT_NEAR(at(2.0, 3.8, 6), 1000.0, 1e-9);      // a plain cable again: T = k (2 - 1)
 }
 
+// A restraint cord (Model::restraints): tension-only at its stowed length until release_at_s
+// (T = k (l - L) = 1000 x 0.2 = 200 N at 1.2 m, nothing at 0.8 m), then cut: no force, and the
+// step that cuts it books its energy -U = -20 J as driven work, once; a new run holds again.
+TEST(Simulator, RestraintHoldsUntilCutAndBooksItsEnergy) {
+  Model model;
+  model.restraints.bar_node.resize(2, 1);
+  model.restraints.bar_node << 0, 1;
+  model.restraints.bar_rest_length.setConstant(1, 1.0);
+  model.restraints.bar_axial_stiffness.setConstant(1, 1000.0);
+  model.restraints.bar_folded_excess.setZero(1);
+  model.restraints.release_at_s = 2.0;
+  RestraintTerm term;
+  State state;
+  auto at = [&](double l, double t, long long steps) {
+    state.node_position = Positions::Zero(3, 2);
+    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
+    state.steps = steps;
+    StepContext ctx{model, state, t, 1e-3};
+    Forces f = Forces::Zero(3, 2);
+    const double e = term.compute(ctx, f);
+    return std::make_pair(e, f(0, 0));
+  };
+  EXPECT_NEAR(at(1.2, 0.0, 0).second, 200.0, 1e-9);
+  EXPECT_NEAR(at(1.2, 1.0, 1).first, 20.0, 1e-9);
+  EXPECT_EQ(at(0.8, 1.5, 2).second, 0.0);  // tension only
+  EXPECT_EQ(term.drivenWork(), 0.0);
+  const auto cut = at(1.2, 2.0, 3);
+  EXPECT_EQ(cut.first, 0.0);
+  EXPECT_EQ(cut.second, 0.0);
+  EXPECT_NEAR(term.drivenWork(), -20.0, 1e-9);
+  EXPECT_TRUE(term.released());
+  EXPECT_EQ(at(1.5, 2.1, 4).second, 0.0);
+  EXPECT_EQ(term.drivenWork(), 0.0);  // booked once
+  EXPECT_NEAR(at(1.2, 0.0, 0).second, 200.0, 1e-9);  // a new run
+  EXPECT_FALSE(term.released());
+}
+
+// Cut in the middle of a run, a stretched cord across a sheet leaves the books balanced: its
+// stored energy leaves as driven work (unbooked, the whole of it would be missing at the cut).
+TEST(Simulator, CutRestraintKeepsTheEnergyBalance) {
+  Scenario s = filmScenario();
+  s.membrane.wrinkling = false;
+  s.integrator.safety_factor = 0.25;
+  Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
+  CableElement cord;
+  cord.node_a = 0;
+  cord.node_b = 24;
+  cord.rest_length_m = 0.9 * (a.unstressed.col(24) - a.unstressed.col(0)).norm();  // stretched by 11 %
+  cord.area_m2 = 1.1e-8;
+  cord.youngs_modulus_pa = 131e9;
+  cord.density_kg_m3 = 1440;
+  a.restraints.push_back(cord);
+  const double dt = 0.25 * estimateStableTimeStep(buildModel(s, a)).limit_s;
+  s.joints.lens_restraint_release_s = 1500 * dt;
+  Simulator sim(std::make_shared<const Model>(buildModel(s, a)));
+  State state;
+  const double worst_before = worstBalanceOver(sim, state, 1499);
+  const double held = state.energy.potential_other;  // the cord's energy just before the cut
+  double worst = 0.0;
+  for (int k = 0; k < 1500 && sim.step(state); ++k) worst = std::max(worst, state.energy.balance_relative_error);
+  ASSERT_FALSE(state.pause.paused) << state.pause.reason;
+  const EnergyState& e = state.energy;
+  std::printf("cut restraint: cord held %.4g J, external work %.4g J, cord after %.3g J, kinetic %.4g J, strain %.4g J, "
+              "max balance error %.3g before, %.3g after the cut\n",
+              held, e.external_work, e.potential_other, e.kinetic, e.strain, worst_before, worst);
+  EXPECT_GT(held, 0.1);
+  EXPECT_EQ(e.potential_other, 0.0);
+  EXPECT_NEAR(e.external_work, -held, 0.02 * held);  // one step's motion apart
+  EXPECT_LT(worst_before, 1e-2);
+  EXPECT_LT(worst, 1e-2);
+}
+
 TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   Scenario s = filmScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);

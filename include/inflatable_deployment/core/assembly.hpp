@@ -120,6 +120,9 @@ struct Assembly {
   std::vector<Cap> caps;
   std::vector<Hinge> hinges;
   std::vector<CableElement> cables;
+  /// Tension-only cords holding a stowed member together until JointParams::
+  /// lens_restraint_release_s (rest length = their stowed length): across a folded lens's rim.
+  std::vector<CableElement> restraints;
   std::vector<Tie> ties;
   std::vector<JointFrame> joints;
   IndexList fixed_nodes;

@@ -75,9 +75,10 @@ struct FoldParams {
   int sides = 24;                       ///< torus / lens circumferential zigzag: polygon sides n
   double folded_axis_radius_m = 0.0;    ///< torus: folded axis circumradius r [m] (theta = acos(r/R))
   double fold_ratio = 0.5;              ///< lens: folded radial extent / unfolded [-]
-  int meridional_folds = 2;             ///< lens: number of meridional Z-fold segments
   double canopy_offset_m = 1e-3;        ///< lens: canopy nested this far under the reflector [m]
-  double folded_radius_m = 0.0;         ///< lens: radius of the circumferential zigzag [m]; 0 = derived
+  /// lens: folded height budget [m]; the fold's amplitudes are scaled down to fit it (the edges
+  /// are shortened, slack, by 1 - scale at most). 0 = FoldOptions::lens_max_height_m (0.45 m).
+  double max_height_m = 0.0;
   void validate(const std::string& key, MemberType type) const;
 };
 
@@ -235,6 +236,12 @@ struct JointParams {
   /// this pays out (a slip clutch) instead of dragging a snagged load through the structure; it
   /// locks at its design length once reeled in. 0: no limit.
   double cables_reel_tension_n = 0.0;
+  /// > 0: every lens is held folded by tension-only cords across its rim (rim node j to node
+  /// j + n/2, at their stowed distance, of the cable material) until this time, when they are cut
+  /// (their stored energy leaves the books as driven work) [s]. Like the restraint a stowed
+  /// reflector is packed with: hoisted by its rim cables, an unrestrained folded lens is pulled
+  /// open along them and caught on the tubes. 0: no restraint.
+  double lens_restraint_release_s = 0.0;
   void validate(const std::string& key) const;
 };
 

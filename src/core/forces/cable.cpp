@@ -131,5 +131,17 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
   return energy;
 }
 
+double RestraintTerm::compute(StepContext& ctx, Forces& force) {
+  const BarModel& bars = ctx.model.restraints;
+  if (ctx.state.steps == 0) released_ = false;  // a new run
+  driven_ = 0.0;
+  if (ctx.time_s < bars.release_at_s) return computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
+  if (!released_) {  // cut this step: U(x, t) - U(x, t_prev) = 0 - U(x, t_prev)
+    released_ = true;
+    if (ctx.state.steps > 0) driven_ = -barEnergy(bars, true, ctx.state.node_position, ctx.time_s);
+  }
+  return 0.0;
+}
+
 }  // namespace core
 }  // namespace inflatable_deployment

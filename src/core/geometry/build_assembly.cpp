@@ -394,6 +394,23 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   }
 }
 
+/// Restraint cords across every lens rim: rim node j to node j + n/2, at their stowed distance.
+void addLensRestraints(const Scenario& sc, Assembly& as) {
+  const double area = 0.25 * kPi * sc.cable_material.diameter_m * sc.cable_material.diameter_m;
+  for (size_t mi = 0; mi < sc.members.size(); ++mi) {
+    const MemberParams& m = sc.members[mi];
+    if (m.type != MemberType::Lens) continue;
+    const MemberMesh& mm = as.members[static_cast<size_t>(as.memberIndex(m.name))];
+    const IndexList& rim = mm.rings[static_cast<size_t>(geometry::lensRingCount(m))];
+    const size_t half = rim.size() / 2;
+    for (size_t j = 0; j < half; ++j) {
+      const int a = rim[j], b = rim[j + half];
+      as.restraints.push_back(CableElement{a, b, (as.folded.col(a) - as.folded.col(b)).norm(), area,
+                                           sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
+    }
+  }
+}
+
 }  // namespace
 
 Assembly buildAssembly(const Scenario& scenario) { return buildAssembly(scenario, geometry::FoldOptions{}); }
@@ -418,6 +435,7 @@ Assembly buildAssembly(const Scenario& sc, const geometry::FoldOptions& o) {
     buildStandalone(sc, o, as);
   }
   attachRigidBodies(sc, as);
+  if (sc.joints.lens_restraint_release_s > 0.0) addLensRestraints(sc, as);
   return as;
 }
 

@@ -615,7 +615,8 @@ void foldLens(const MemberParams& m, const FoldOptions& o, const Placement& p, M
       b += 0.5 * std::sqrt(std::max(0.0, len2 - fr * fr * len2)) / ix.nr;
     }
   }
-  const double budget = o.lens_max_height_m - (zeta_max - zeta_min) - 4.0 * offset;
+  const double max_height = m.fold.max_height_m > 0.0 ? m.fold.max_height_m : o.lens_max_height_m;
+  const double budget = max_height - (zeta_max - zeta_min) - 4.0 * offset;
   const double scale = (a_max + b) > 0.0 ? std::max(0.0, std::min(1.0, 0.5 * budget / (a_max + b))) : 0.0;
   // Triangle wave of azimuth with period 2 sides^-1 turns, +-1 at the polygon vertices.
   auto wave = [&](double phi) {

@@ -63,5 +63,22 @@ class CableTerm : public ForceTerm {
   BarClosingWork closing_;
 };
 
+/// Restraint cords (Model::restraints): tension-only bars at their stowed length that hold a
+/// folded member together until BarModel::release_at_s, then exert nothing. Cutting them removes
+/// their elastic energy from the system: that step's drivenWork() is -U (booked as external work).
+class RestraintTerm : public ForceTerm {
+ public:
+  const char* name() const override { return "restraint"; }
+  ForceKind kind() const override { return ForceKind::Conservative; }
+  double compute(StepContext& ctx, Forces& force) override;
+  double drivenWork() const override { return driven_; }
+  /// true once the cords have been cut.
+  bool released() const { return released_; }
+
+ private:
+  bool released_ = false;
+  double driven_ = 0.0;
+};
+
 }  // namespace core
 }  // namespace inflatable_deployment

@@ -40,12 +40,11 @@
 ///   one-node ring: {apex}, reflector rings 1..n_r (rim), canopy rings n_r-1..1, {canopy apex}.
 ///   Folded (foldLens): (1) nest: canopy nodes at their mirror partners on the reflector;
 ///   (2) meridional fold: radii scaled by fold_ratio, with a zigzag along the axis alternating
-///   ring by ring that returns part of the meridian length (a fold at every ring, so
-///   meridional_folds is not used); the profile height is scaled by fold_ratio too; (3) circumferential zigzag of `sides` = nodes per ring
+///   ring by ring that returns part of the meridian length (a fold at every ring); the profile height is scaled by fold_ratio too; (3) circumferential zigzag of `sides` = nodes per ring
 ///   alternating offsets along the axis (each latitude circle becomes the zigzag polygon of
 ///   Eqs 2-6 at radius fold_ratio rho, its chords kept exactly when the height budget allows);
 ///   both amplitudes are scaled by one factor so the folded lens height stays below
-///   FoldOptions::lens_max_height_m; finally the canopy is offset canopy_offset_m inwards along
+///   fold.max_height_m (default FoldOptions::lens_max_height_m); finally the canopy is offset canopy_offset_m inwards along
 ///   the mitred normal of the folded reflector (so the layer gap is canopy_offset_m everywhere).
 ///   The folded lens is a graph over the (radius, azimuth) disk, so it cannot interpenetrate;
 ///   its edges are shortened (compression, taken up as slack by the wrinkling model), never
