@@ -187,23 +187,23 @@ TEST(GeometryAntenna, ClosedCompartmentsAndJoints) {
   std::cout << "folded/rest: ties max " << tie_max << ", cables " << cable_min << " .. " << cable_max << "\n";
 }
 
-// joints.lens_restraint_release_s: cords across the folded lens's rim (node j to j + n/2), each at
-// its stowed length, none without the key.
-TEST(GeometryAntenna, LensRestraintCordsAcrossTheStowedRim) {
+// joints.lens_restraint_release_s: cords from every rim node of the folded lens to its two
+// apexes, each at its stowed length, none without the key.
+TEST(GeometryAntenna, LensRestraintCordsFromTheRimToTheApexes) {
   Scenario s = antenna();
   EXPECT_TRUE(buildAssembly(s).restraints.empty());
   s.joints.lens_restraint_release_s = 6.0;
   const Assembly a = buildAssembly(s);
   const MemberMesh& lens = a.members[static_cast<size_t>(a.memberIndex("lens"))];
   const IndexList& rim = lens.rings[8];
-  ASSERT_EQ(a.restraints.size(), rim.size() / 2);
-  for (size_t j = 0; j < a.restraints.size(); ++j) {
-    const CableElement& c = a.restraints[j];
-    EXPECT_EQ(c.node_a, rim[j]);
-    EXPECT_EQ(c.node_b, rim[j + rim.size() / 2]);
+  ASSERT_EQ(a.restraints.size(), 2 * rim.size());
+  for (size_t k = 0; k < a.restraints.size(); ++k) {
+    const CableElement& c = a.restraints[k];
+    EXPECT_EQ(c.node_a, rim[k % rim.size()]);
+    EXPECT_EQ(c.node_b, k < rim.size() ? lens.rings.front().front() : lens.rings.back().front());
     EXPECT_NEAR(c.rest_length_m, (a.folded.col(c.node_a) - a.folded.col(c.node_b)).norm(), 1e-12);
-    // the folded rim's diameter, well under the design's 6 m
-    EXPECT_LT(c.rest_length_m, 2.0 * 1.5 + 1e-9);
-    EXPECT_GT(c.rest_length_m, 1.0);
+    // about the folded rim's radius (1.5 m), well under the design's 3 m
+    EXPECT_LT(c.rest_length_m, 1.6);
+    EXPECT_GT(c.rest_length_m, 1.4);
   }
 }

@@ -323,6 +323,24 @@ TEST(Simulator, CablePaidOutThenReeledIn) {
 // joints.cables_reel_tension_n: reeling in against ends held at 5 m, the reel slips at its limit
 // (100 N here: T = 100 N, not 2000 N, half-way and after the reel time); once the ends come within
 // the design length the cable locks there and is a plain cable again (no slip at 1000 N).
+// The reel takes up the slack first: paid out to 5 m, with the ends back at 4 m when it starts,
+// it reels in from 4 m (taut at once), not from 5 m (slack for the first quarter of the reel time).
+TEST(Simulator, ReelTakesUpTheSlackWhenItStarts) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = 2.0;
+  model.cables.closing_time_s = 1.0;
+  State state;
+  CableTerm term;
+  auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps); };
+  at(3.0, 0.0, 0);
+  at(5.0, 1.0, 1);  // paid out to 5 m
+  EXPECT_EQ(at(4.0, 1.5, 2).second, 0.0);
+  EXPECT_NEAR(term.restLengths()[0], 5.0, 1e-12);
+  at(4.0, 2.0, 3);  // the reel starts: from 4 m
+  EXPECT_NEAR(term.restLengths()[0], 4.0, 1e-12);
+  EXPECT_NEAR(at(4.0, 2.5, 4).second, 1000.0 * 1.5, 1e-9);  // half-way: rest 4 - 0.5 x 3 = 2.5 m
+}
+
 TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
   Model model = oneStowedCable();
   model.cables.reel_in_at_s = 2.0;

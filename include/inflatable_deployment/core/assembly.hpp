@@ -121,7 +121,8 @@ struct Assembly {
   std::vector<Hinge> hinges;
   std::vector<CableElement> cables;
   /// Tension-only cords holding a stowed member together until JointParams::
-  /// lens_restraint_release_s (rest length = their stowed length): across a folded lens's rim.
+  /// lens_restraint_release_s (rest length = their stowed length): a folded lens's rim nodes to its
+  /// two apexes.
   std::vector<CableElement> restraints;
   std::vector<Tie> ties;
   std::vector<JointFrame> joints;

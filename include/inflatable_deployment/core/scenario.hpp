@@ -229,15 +229,16 @@ struct JointParams {
   bool cables_take_up_slack = false;
   /// > 0 (and no take-up): the cables are paid out freely (rest length max(stowed, end-to-end
   /// distance): no tension) until this time, then reeled in linearly from the rest length reached
-  /// to the design length over closing_time_s, like a deployment mechanism that hoists the lens
+  /// (or the present distance, if shorter: the slack is taken up first) to the design length over
+  /// closing_time_s, like a deployment mechanism that hoists the lens
   /// into the torus once the structure carrying it is up [s]. 0: drawn in from t = 0.
   double cables_reel_in_at_s = 0.0;
   /// > 0: the reel's tension limit per cable [N]: while reeling in, a cable pulled harder than
   /// this pays out (a slip clutch) instead of dragging a snagged load through the structure; it
   /// locks at its design length once reeled in. 0: no limit.
   double cables_reel_tension_n = 0.0;
-  /// > 0: every lens is held folded by tension-only cords across its rim (rim node j to node
-  /// j + n/2, at their stowed distance, of the cable material) until this time, when they are cut
+  /// > 0: every lens is held folded by tension-only cords from each rim node to the reflector's
+  /// and the canopy's apex (at their stowed distance, of the cable material) until this time, when they are cut
   /// (their stored energy leaves the books as driven work) [s]. Like the restraint a stowed
   /// reflector is packed with: hoisted by its rim cables, an unrestrained folded lens is pulled
   /// open along them and caught on the tubes. 0: no restraint.

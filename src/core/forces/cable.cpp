@@ -99,8 +99,17 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     reeling_ = false;
   }
   const double t = ctx.time_s;
-  if (t >= bars.reel_in_at_s && !reeling_) {  // the reel starts from the lengths paid out
+  if (t >= bars.reel_in_at_s && !reeling_) {
+    // The reel takes up the slack first: it starts from the paid-out length or the present
+    // distance, whichever is shorter, so every cable is taut from the start. (From the paid-out
+    // lengths, the cables whose ends had come closer since stayed slack while the others hauled,
+    // and the hoisted lens was pulled sideways into a tube.)
     reel_from_ = rest_;
+    for (int b = 0; b < num; ++b) {
+      const auto q = static_cast<std::size_t>(b);
+      const double l = (x.col(bars.bar_node(1, b)) - x.col(bars.bar_node(0, b))).norm();
+      reel_from_[q] = std::max(bars.bar_rest_length(b), std::min(rest_[q], l));
+    }
     reeling_ = true;
   }
   const double left = bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s) : 0.0;

@@ -394,19 +394,20 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   }
 }
 
-/// Restraint cords across every lens rim: rim node j to node j + n/2, at their stowed distance.
+/// Restraint cords of every lens: each rim node to the reflector's and the canopy's apex, at their
+/// stowed distance (a rim node cannot be drawn further out than it was stowed, whatever the rest
+/// of the rim does; cords across the rim alone let the rim slide off-centre as a whole).
 void addLensRestraints(const Scenario& sc, Assembly& as) {
   const double area = 0.25 * kPi * sc.cable_material.diameter_m * sc.cable_material.diameter_m;
-  for (size_t mi = 0; mi < sc.members.size(); ++mi) {
-    const MemberParams& m = sc.members[mi];
+  for (const MemberParams& m : sc.members) {
     if (m.type != MemberType::Lens) continue;
     const MemberMesh& mm = as.members[static_cast<size_t>(as.memberIndex(m.name))];
     const IndexList& rim = mm.rings[static_cast<size_t>(geometry::lensRingCount(m))];
-    const size_t half = rim.size() / 2;
-    for (size_t j = 0; j < half; ++j) {
-      const int a = rim[j], b = rim[j + half];
-      as.restraints.push_back(CableElement{a, b, (as.folded.col(a) - as.folded.col(b)).norm(), area,
-                                           sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
+    for (int apex : {mm.rings.front().front(), mm.rings.back().front()}) {
+      for (int id : rim) {
+        as.restraints.push_back(CableElement{id, apex, (as.folded.col(id) - as.folded.col(apex)).norm(), area,
+                                             sc.cable_material.youngs_modulus_pa, sc.cable_material.density_kg_m3});
+      }
     }
   }
 }
