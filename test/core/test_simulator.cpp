@@ -288,7 +288,7 @@ TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
 // joints.cables_reel_in_at_s: a cable stowed at 3 m (design 1 m) is paid out freely before the
 // reel starts (no force while its ends part to 5 m, its rest length follows them), then is reeled
 // in linearly from the 5 m reached to the design length over closing_time_s: taut against ends
-// held at 5 m with T = k (5 - r(t)), and the reel's work U(x, r_new) - U(x, r_old) is reported
+// held at 5 m with T = k (5 - r(t)), and the reel's work -(T_old + T_new) / 2 (r_new - r_old) is reported
 // as driven work (over the reel-in, the energy it stored in the held cable).
 TEST(Simulator, CablePaidOutThenReeledIn) {
   Model model = oneStowedCable();
@@ -320,9 +320,6 @@ TEST(Simulator, CablePaidOutThenReeledIn) {
   EXPECT_NEAR(driven, done.first, 1e-9);  // all of the stored energy came from the reel
 }
 
-// joints.cables_reel_tension_n: reeling in against ends held at 5 m, the reel slips at its limit
-// (100 N here: T = 100 N, not 2000 N, half-way and after the reel time); once the ends come within
-// the design length the cable locks there and is a plain cable again (no slip at 1000 N).
 // The reel takes up the slack first: paid out to 5 m, with the ends back at 4 m when it starts,
 // it reels in from 4 m (taut at once), not from 5 m (slack for the first quarter of the reel time).
 TEST(Simulator, ReelTakesUpTheSlackWhenItStarts) {
@@ -341,6 +338,9 @@ TEST(Simulator, ReelTakesUpTheSlackWhenItStarts) {
   EXPECT_NEAR(at(4.0, 2.5, 4).second, 1000.0 * 1.5, 1e-9);  // half-way: rest 4 - 0.5 x 3 = 2.5 m
 }
 
+// joints.cables_reel_tension_n: reeling in against ends held at 5 m, the reel slips at its limit
+// (100 N here: T = 100 N, not 2000 N, half-way and after the reel time); once the ends come within
+// the design length the cable locks there and is a plain cable again (no slip at 1000 N).
 TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
   Model model = oneStowedCable();
   model.cables.reel_in_at_s = 2.0;
@@ -432,6 +432,28 @@ TEST(Simulator, CutRestraintKeepsTheEnergyBalance) {
   EXPECT_LT(worst, 1e-2);
 }
 
+// A load pulled away from a slipping reel (T = 100 N, 1 cm per step): the clutch gives 1 cm of
+// line per step at 100 N, so it takes T dl = 1 J per step out of the system (driven work -1 J)
+// and the cable's energy stays T^2 / 2k = 5 J. (U(x, r_new) - U(x, r_old) would book
+// -(T dl + k dl^2 / 2) = -1.05 J: the stretch of one step's motion, which the applied force never had.)
+TEST(Simulator, SlippingReelBooksTensionTimesSlip) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = 1.0;
+  model.cables.closing_time_s = 1.0;
+  model.cables.reel_tension_n = 100.0;
+  State state;
+  CableTerm term;
+  cableAt(term, model, state, 3.0, 0.0, 0);
+  cableAt(term, model, state, 5.0, 0.5, 1);  // paid out
+  cableAt(term, model, state, 5.0, 2.0, 2);  // reeled in against the held load: slipping at T
+  for (int k = 1; k <= 10; ++k) {
+    const auto ef = cableAt(term, model, state, 5.0 + 0.01 * k, 2.0 + 1e-3 * k, 2 + k);
+    EXPECT_NEAR(ef.second, 100.0, 1e-9);
+    EXPECT_NEAR(ef.first, 5.0, 1e-9);
+    EXPECT_NEAR(term.drivenWork(), -1.0, 1e-9) << "step " << k;
+  }
+}
+
 TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
   Scenario s = filmScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
@@ -477,10 +499,11 @@ TEST(Simulator, CableAndTieMassesStiffnessAndStableStep) {
 
 TEST(Simulator, ClosingTieWorkIsBookedAsExternalWork) {
   // A tie stowed 25 % longer than its design length, drawn in over joints.closing_time_s (1500
-  // steps), pulls two corners of a sheet together: the mechanism does work U(x, t) - U(x, t_prev)
-  // at each step. Booked, the energy it put in (28 J) is found as strain and motion to 2 % and the
-  // balance closes to 1 % at the end (the split is first order in dt: up to 37 % relative error in
-  // the first steps, on energies of 1e-4 J, 9 % at step 100, 0.9 % at the end); unbooked, the whole work would be missing.
+  // steps), pulls two corners of a sheet together: the mechanism does work -(F_prev + F) / 2 dr at
+  // each step. Booked, the energy it put in (28.6 J) is found as strain and motion and the balance
+  // closes to 1e-3 at every step (measured 2e-5; the first-order split U(x, t) - U(x, t_prev) it
+  // replaced was 37 % off in the first steps, 9 % at step 100, 0.9 % at the end); unbooked, the
+  // whole work would be missing.
   Scenario s = filmScenario();
   s.membrane.wrinkling = false;
   s.integrator.safety_factor = 0.25;
@@ -500,9 +523,9 @@ TEST(Simulator, ClosingTieWorkIsBookedAsExternalWork) {
   std::printf("closing tie: external work %.4g J, kinetic %.4g J, strain %.4g J, dissipated %.4g J, max balance error %.3g\n",
               e.external_work, e.kinetic, e.strain, e.dissipated, worst);
   EXPECT_GT(e.external_work, 10.0);
-  EXPECT_NEAR(e.kinetic + e.strain + e.dissipated, e.external_work, 0.02 * e.external_work);
+  EXPECT_NEAR(e.kinetic + e.strain + e.dissipated, e.external_work, 1e-3 * e.external_work);
   EXPECT_LT(e.balance_relative_error, 1e-2);
-  EXPECT_LT(worst, 0.5);  // the first steps (1e-4 J): the first-order split's lag dominates
+  EXPECT_LT(worst, 1e-3);
 }
 
 TEST(Simulator, RigidBodyClusterConservesMomentumAndStaysRigid) {

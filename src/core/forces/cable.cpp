@@ -58,11 +58,26 @@ double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, do
   return barForces(bars, tension_only, x, nullptr, time_s);
 }
 
-void BarClosingWork::update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, double energy_j,
-                            long long steps) {
-  const bool moving = bars.closing_time_s > 0.0 && steps > 0 && previous_time_s_ < bars.closing_time_s &&
-                      time_s > previous_time_s_ && bars.bar_folded_excess.size() == bars.numBars();
-  work_ = moving ? energy_j - barEnergy(bars, tension_only, x, previous_time_s_) : 0.0;
+void BarClosingWork::update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, long long steps) {
+  const int num = bars.numBars();
+  const bool closing = bars.closing_time_s > 0.0 && bars.bar_folded_excess.size() == num;
+  if (steps == 0 || static_cast<int>(force_.size()) != num) {  // a new run
+    force_.assign(static_cast<std::size_t>(num), 0.0);
+    previous_time_s_ = time_s;
+  }
+  const bool moving = closing && steps > 0 && previous_time_s_ < bars.closing_time_s && time_s > previous_time_s_;
+  auto factor = [&](double t) { return closing ? std::max(0.0, 1.0 - t / bars.closing_time_s) : 0.0; };
+  const double f_now = factor(time_s), f_before = factor(previous_time_s_);
+  work_ = 0.0;
+  for (int b = 0; b < num; ++b) {
+    const auto q = static_cast<std::size_t>(b);
+    const double excess = closing ? bars.bar_folded_excess(b) : 0.0;
+    const double rest = bars.bar_rest_length(b) + f_now * excess;
+    double tension = bars.bar_axial_stiffness(b) * ((x.col(bars.bar_node(1, b)) - x.col(bars.bar_node(0, b))).norm() - rest);
+    if (tension_only) tension = std::max(0.0, tension);
+    if (moving) work_ -= 0.5 * (force_[q] + tension) * (f_now - f_before) * excess;
+    force_[q] = tension;
+  }
   previous_time_s_ = time_s;
 }
 
@@ -71,7 +86,7 @@ double CableTerm::compute(StepContext& ctx, Forces& force) {
   if (!bars.take_up_slack && bars.reel_in_at_s > 0.0) return payOutThenReelIn(ctx, force);
   if (!bars.take_up_slack) {
     const double energy = computeBarForces(bars, true, ctx.state.node_position, force, ctx.time_s);
-    closing_.update(bars, true, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
+    closing_.update(bars, true, ctx.state.node_position, ctx.time_s, ctx.state.steps);
     driven_ = closing_.lastWork();
     return energy;
   }
@@ -96,6 +111,7 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
   const int num = bars.numBars();
   if (ctx.state.steps == 0 || static_cast<int>(rest_.size()) != num) {  // a new run: the stowed lengths
     rest_ = stowedRestLengths(bars);
+    tension_.assign(static_cast<std::size_t>(num), 0.0);
     reeling_ = false;
   }
   const double t = ctx.time_s;
@@ -118,7 +134,7 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     const auto q = static_cast<std::size_t>(b);
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
     const double k = bars.bar_axial_stiffness(b);
-    const double before = reeling_ ? addBarForce(na, nb, rest_[q], k, true, x, nullptr) : 0.0;
+    const double rest_before = rest_[q];
     if (reeling_) {
       const double design = bars.bar_rest_length(b);
       if (rest_[q] > design) {  // still reeling in; locked at the design length once there
@@ -131,9 +147,16 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
       rest_[q] = std::max(rest_[q], (x.col(nb) - x.col(na)).norm());  // paid out: never taut
     }
     const double e = addBarForce(na, nb, rest_[q], k, true, x, &force);
+    const double tension = k * std::max(0.0, (x.col(nb) - x.col(na)).norm() - rest_[q]);
     // Only the reel does work: paying out happens at zero tension (booking U(x, r_old) there, the
     // stretch of one step's motion at k = E A / L0, came to -300 J over a second of the antenna).
-    if (reeling_) driven += e - before;
+    // The reel's work is -(T_prev + T) / 2 x (r - r_prev), the rest-length change against the
+    // tension the step actually applied (the trapezoid the books use for the motion), not
+    // U(x, r) - U(x, r_prev): when the clutch slips, r follows the load within one step, U(x, r_prev)
+    // holds the stretch k dl of the step's motion dl, and that difference booked a spurious
+    // k dl^2 / 2 per step and cable (some 500 J/s of the antenna's hoist).
+    if (reeling_) driven -= 0.5 * (tension_[q] + tension) * (rest_[q] - rest_before);
+    tension_[q] = tension;
     energy += e;
   }
   driven_ = ctx.state.steps > 0 ? driven : 0.0;

@@ -5,7 +5,7 @@ namespace core {
 
 double TieTerm::compute(StepContext& ctx, Forces& force) {
   const double energy = computeBarForces(ctx.model.ties, false, ctx.state.node_position, force, ctx.time_s);
-  closing_.update(ctx.model.ties, false, ctx.state.node_position, ctx.time_s, energy, ctx.state.steps);
+  closing_.update(ctx.model.ties, false, ctx.state.node_position, ctx.time_s, ctx.state.steps);
   return energy;
 }
 

@@ -21,16 +21,20 @@ double computeBarForces(const BarModel& bars, bool tension_only, const Positions
 double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, double time_s);
 
 /// The closing mechanism's work on bars drawn in over closing_time_s: per compute at time t,
-/// U(x_t, t) - U(x_t, t_prev) [J] (exact for the potential the books hold; 0 once closed).
+/// -(F_prev + F) / 2 x (r(t) - r(t_prev)) per bar [J], the rest-length change against the mean of
+/// the bar force applied at the previous and at this step (the trapezoid the energy books use for
+/// the motion; U(x_t, t) - U(x_t, t_prev) was first order: 9 % off at step 100 of the closing-tie
+/// test); 0 once closed.
 class BarClosingWork {
  public:
-  /// Call after the forces of time t at x, with the energy U(x, t) they returned.
-  void update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, double energy_j, long long steps);
+  /// Call after the forces of time t at x.
+  void update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, long long steps);
   double lastWork() const { return work_; }
 
  private:
   double previous_time_s_ = 0.0;
   double work_ = 0.0;
+  std::vector<double> force_;  ///< each bar's force at the last update [N]
 };
 
 /// Tension-only cables (METHOD.md 1.4). With BarModel::take_up_slack, a stowed cable longer than
@@ -54,10 +58,11 @@ class CableTerm : public ForceTerm {
  private:
   /// BarModel::reel_in_at_s > 0: paid out (rest length max(rest, distance)) before that time,
   /// then reeled in linearly to the design length over closing_time_s; the reel's work
-  /// U(x, r_new) - U(x, r_old) is booked as driven work.
+  /// -(T_old + T_new) / 2 (r_new - r_old) is booked as driven work.
   double payOutThenReelIn(StepContext& ctx, Forces& force);
   std::vector<double> rest_;
   std::vector<double> reel_from_;
+  std::vector<double> tension_;  ///< reel mode: each cable's tension at the last compute() [N]
   bool reeling_ = false;
   double driven_ = 0.0;      ///< the last compute()'s driven work, whatever the mode [J]
   BarClosingWork closing_;
