@@ -147,6 +147,27 @@ visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const co
     }
     array.markers.push_back(std::move(cables));
   }
+  if (!a.restraints.empty()) {  // the lens restraint cords, deleted once cut
+    visualization_msgs::Marker cords;
+    cords.header.frame_id = options.frame_id;
+    cords.header.stamp = stamp;
+    cords.ns = "restraints";
+    cords.id = 0;
+    cords.type = visualization_msgs::Marker::LINE_LIST;
+    cords.pose.orientation.w = 1.0;
+    cords.scale.x = 0.005;  // line width [m]
+    cords.color = rgba(1.0f, 0.85f, 0.2f, 1.0f);
+    if (state.time_s < model.restraints.release_at_s) {
+      cords.action = visualization_msgs::Marker::ADD;
+      for (const auto& c : a.restraints) {
+        cords.points.push_back(point(x.col(c.node_a)));
+        cords.points.push_back(point(x.col(c.node_b)));
+      }
+    } else {
+      cords.action = visualization_msgs::Marker::DELETE;
+    }
+    array.markers.push_back(std::move(cords));
+  }
   return array;
 }
 
