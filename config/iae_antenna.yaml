@@ -56,7 +56,11 @@ members:
     rings: 8                          # per surface, plus the apex; the rim is shared
     nodes_per_ring: 24
     refinement: 1
-    fold: {pattern: lens_fold, fold_ratio: 0.5, sides: 24, canopy_offset_m: 0.001}
+    # Fold ratio 0.35 (METHOD.md 1.5 gives 0.5): folded to 0.5 the lens (radius 1.5 m) lies where
+    # the tubes' second segments swing through as they straighten (a point at radius r is swept
+    # below 1.81 m + 2 (r - 1.0 m)); at 0.35 (1.05 m) it clears them. At 0.5 it was pushed 0.6 m
+    # off the axis, caught, and tube_1 buckled (docs/VALIDATION.md 3).
+    fold: {pattern: lens_fold, fold_ratio: 0.35, sides: 24, canopy_offset_m: 0.001}
 
 gas:
   specific_gas_constant_j_kgk: 296.798   # nitrogen
@@ -136,11 +140,15 @@ damping: {mass_proportional_ratio: 0.005, reference_frequency_hz: 1.0, stiffness
 contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.1, edge_edge: false}
 # The stowed lens sits on top of the folded tubes, the torus at the bottom: its 24 cables are
 # paid out freely while the tubes and the torus deploy (0-3.5 s), then reeled in to their design
-# length over 3 s, hoisting the lens into the torus (the reel's work is booked). Drawn in from
-# t = 0, or taking up slack, they held the torus down and no tube deployed (docs/VALIDATION.md 3).
-# The reel slips above 2 N per cable: without the limit, the lens caught between the tubes was
-# dragged through them and the torus collapsed in 2 of 3 runs differing at round-off.
-joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5, cables_reel_tension_n: 2.0}
+# length over 3 s, hoisting the lens up the axis into the torus (the reel's work is booked).
+# Drawn in from t = 0, or taking up slack, they held the torus down and no tube deployed. The
+# lens is held folded during the hoist by restraint cords from its rim to its two apexes, cut at
+# 5.0 s when it reaches the torus plane: hoisted by its rim, an unrestrained folded lens was
+# pulled open along the cables and caught on the tubes (the tripod's lines cross the cables' path
+# 3.8 m up), and a reel strong enough to place it then dragged it through them and buckled a tube
+# in 2 of 3 runs (docs/VALIDATION.md 3). Restrained, the lens comes up the axis and the reel
+# needs no tension limit (cables_reel_tension_n: 0).
+joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5, cables_reel_tension_n: 0.0, lens_restraint_release_s: 5.0}
 gravity: {enabled: false}
 # The stowed fold stores 604 J of strain energy (tube bands sheared by their crease gap): it is
 # relaxed by kinetic damping before t = 0 with the valves shut (9,677 steps, 28 J left), instead
