@@ -108,12 +108,11 @@ def main():
         fig, ax = plt.subplots(figsize=(7, 4))
         for name, s in sorted(members.items()):
             ax.plot(s["time_s"], s["measure"], label=name)
-        # A nearly flat lens has a best-fit focal length of kilometres: keep the axis on the
-        # members' own scale (twice the largest final measure).
+        # Keep the axis on the members' own scale (twice the largest final measure).
         finals = [s["measure"][-1] for s in members.values() if len(s["measure"]) and math.isfinite(s["measure"][-1])]
         if finals:
             ax.set_ylim(0.0, 2.0 * max(finals))
-        finish(fig, ax, "measure [m]", f"{title}: tube length / torus diameter / lens focal length", os.path.join(out, "member_measures.png"))
+        finish(fig, ax, "measure [m]", f"{title}: tube length / torus outer diameter / lens rim diameter", os.path.join(out, "member_measures.png"))
 
     nodes_path = os.path.join(run, "nodes.txt")
     speeds = defaultdict(lambda: ([], []))

@@ -94,7 +94,13 @@ std::vector<MemberMeasures> measureMembers(const Model& model, const Positions& 
       m.lens_rms_error_m = count ? std::sqrt(sum_sq / count) : 0.0;
       const Eigen::Vector2d fit = normal_matrix.ldlt().solve(rhs);
       m.lens_best_fit_focal_length_m = fit(1) > 0.0 ? 1.0 / (4.0 * fit(1)) : std::numeric_limits<double>::infinity();
-      m.measure = m.lens_best_fit_focal_length_m;
+      double rim_sum = 0.0;
+      for (const Vec3& q : rim_points) {
+        const Vec3 d = q - c;
+        rim_sum += (d - d.dot(n) * n).norm();
+      }
+      m.lens_rim_diameter_m = rim_points.empty() ? 0.0 : 2.0 * rim_sum / static_cast<double>(rim_points.size());
+      m.measure = m.lens_rim_diameter_m;
     }
     out.push_back(m);
   }

@@ -9,6 +9,8 @@
 #include "inflatable_deployment/core/contact/proximity_list.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/session.hpp"
 #include "member_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
@@ -206,4 +208,32 @@ TEST(GeometryAntenna, LensRestraintCordsFromTheRimToTheApexes) {
     EXPECT_LT(c.rest_length_m, 1.6);
     EXPECT_GT(c.rest_length_m, 1.4);
   }
+}
+
+// Deployment measures (summary.json, members.csv) of the unstressed antenna: the design values.
+// The lens's nodes lie on the paraboloid, so its RMS error is 0 and the fit returns f; its rim
+// is the 24-gon of radius 3 m. A lens shrunk by 1/2 in its plane about the axis measures a rim
+// of 3 m and a best-fit focal length 1/4 of the design's (z = h - rho^2 / 4f with rho halved).
+TEST(GeometryAntenna, DeploymentMeasuresOfTheDesign) {
+  Scenario s = antenna();
+  const Model model = buildModel(s, buildAssembly(s));
+  const std::vector<MemberMeasures> m = measureMembers(model, model.assembly.unstressed);
+  ASSERT_EQ(m.size(), 5u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(m[static_cast<size_t>(i)].tube_length_m, 8.0498, 1e-9);
+    EXPECT_EQ(m[static_cast<size_t>(i)].measure, m[static_cast<size_t>(i)].tube_length_m);
+  }
+  EXPECT_NEAR(m[3].torus_outer_diameter_m, 7.5, 1e-9);
+  EXPECT_NEAR(m[3].torus_inner_diameter_m, 7.0, 1e-9);
+  EXPECT_NEAR(m[4].lens_rms_error_m, 0.0, 1e-12);
+  EXPECT_NEAR(m[4].lens_best_fit_focal_length_m, 7.5, 1e-9);
+  EXPECT_NEAR(m[4].lens_rim_diameter_m, 6.0, 1e-9);
+  EXPECT_EQ(m[4].measure, m[4].lens_rim_diameter_m);
+  Positions x = model.assembly.unstressed;
+  const MemberMesh& lens = model.assembly.members[4];
+  for (int i = lens.first_node; i < lens.first_node + lens.num_nodes; ++i) x.block<2, 1>(0, i) *= 0.5;
+  const std::vector<MemberMeasures> shrunk = measureMembers(model, x);
+  EXPECT_NEAR(shrunk[4].lens_rim_diameter_m, 3.0, 1e-9);
+  EXPECT_NEAR(shrunk[4].lens_best_fit_focal_length_m, 7.5 / 4.0, 1e-9);
+  EXPECT_GT(shrunk[4].lens_rms_error_m, 0.1);
 }

@@ -97,7 +97,11 @@ struct MemberMeasures {
   double torus_inner_diameter_m = 0.0;   ///< torus: 2 x min distance [m]
   double lens_rms_error_m = 0.0;         ///< lens: RMS deviation of the reflector from its design paraboloid [m]
   double lens_best_fit_focal_length_m = 0.0;  ///< lens: focal length of the best-fit paraboloid [m]
-  double measure = 0.0;                  ///< the member's main measure (length, outer diameter, focal length)
+  double lens_rim_diameter_m = 0.0;      ///< lens: 2 x mean distance of the rim nodes from their centroid, in the rim's plane [m]
+  /// The member's main measure, whose design value defines deployed_at_s: tube length, torus outer
+  /// diameter, lens rim diameter (the best-fit focal length of a folded lens crosses the design
+  /// value by chance: 3.6 s into the antenna run, still folded).
+  double measure = 0.0;
 };
 
 /// Measures of every member at positions x (3 x num_nodes).

@@ -305,7 +305,8 @@ void RunRecorder::writeSummary(const State& state, const RunInfo& info) {
         << ", \"design_inner_diameter_m\": " << jsonNumber(design_[m].torus_inner_diameter_m);
     if (mm.type == MemberType::Lens)
       j << ", \"rms_surface_error_m\": " << jsonNumber(mm.lens_rms_error_m) << ", \"best_fit_focal_length_m\": "
-        << jsonNumber(mm.lens_best_fit_focal_length_m) << ", \"design_focal_length_m\": " << jsonNumber(design_[m].lens_best_fit_focal_length_m);
+        << jsonNumber(mm.lens_best_fit_focal_length_m) << ", \"design_focal_length_m\": " << jsonNumber(design_[m].lens_best_fit_focal_length_m)
+        << ", \"rim_diameter_m\": " << jsonNumber(mm.lens_rim_diameter_m);
     j << ", \"deployed_at_s\": " << (deployed_at_[m] >= 0.0 ? jsonNumber(deployed_at_[m]) : "null") << "}";
   }
   j << "\n  },\n  \"profile_s\": {";
