@@ -80,6 +80,22 @@ geometry_msgs::TransformStamped transform(const std::string& parent, const std::
   return t;
 }
 
+/// An empty LINE_LIST marker (action ADD, id 0) of line width `width_m` [m].
+visualization_msgs::Marker lineList(const std::string& ns, double width_m, const std_msgs::ColorRGBA& color,
+                                    const std::string& frame_id, const ros::Time& stamp) {
+  visualization_msgs::Marker m;
+  m.header.frame_id = frame_id;
+  m.header.stamp = stamp;
+  m.ns = ns;
+  m.id = 0;
+  m.type = visualization_msgs::Marker::LINE_LIST;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = width_m;
+  m.color = color;
+  return m;
+}
+
 }  // namespace
 
 std::string frameName(const std::string& name) {
@@ -131,16 +147,7 @@ visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const co
     array.markers.push_back(std::move(marker));
   }
   if (!a.cables.empty()) {
-    visualization_msgs::Marker cables;
-    cables.header.frame_id = options.frame_id;
-    cables.header.stamp = stamp;
-    cables.ns = "cables";
-    cables.id = 0;
-    cables.type = visualization_msgs::Marker::LINE_LIST;
-    cables.action = visualization_msgs::Marker::ADD;
-    cables.pose.orientation.w = 1.0;
-    cables.scale.x = 0.01;  // line width [m]
-    cables.color = rgba(0.95f, 0.95f, 0.95f, 1.0f);
+    visualization_msgs::Marker cables = lineList("cables", 0.01, rgba(0.95f, 0.95f, 0.95f, 1.0f), options.frame_id, stamp);
     for (const auto& c : a.cables) {
       cables.points.push_back(point(x.col(c.node_a)));
       cables.points.push_back(point(x.col(c.node_b)));
@@ -148,17 +155,8 @@ visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const co
     array.markers.push_back(std::move(cables));
   }
   if (!a.restraints.empty()) {  // the lens restraint cords, deleted once cut
-    visualization_msgs::Marker cords;
-    cords.header.frame_id = options.frame_id;
-    cords.header.stamp = stamp;
-    cords.ns = "restraints";
-    cords.id = 0;
-    cords.type = visualization_msgs::Marker::LINE_LIST;
-    cords.pose.orientation.w = 1.0;
-    cords.scale.x = 0.005;  // line width [m]
-    cords.color = rgba(1.0f, 0.85f, 0.2f, 1.0f);
+    visualization_msgs::Marker cords = lineList("restraints", 0.005, rgba(1.0f, 0.85f, 0.2f, 1.0f), options.frame_id, stamp);
     if (state.time_s < model.restraints.release_at_s) {
-      cords.action = visualization_msgs::Marker::ADD;
       for (const auto& c : a.restraints) {
         cords.points.push_back(point(x.col(c.node_a)));
         cords.points.push_back(point(x.col(c.node_b)));

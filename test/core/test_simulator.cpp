@@ -226,6 +226,15 @@ TEST(Simulator, CablesAreTensionOnly) {
 
 // One cable between nodes 0 and 1: design length 1 m, k = 1000 N/m, stowed at 3 m.
 namespace {
+// The film sheet's scenario for energy-book checks: SVK (wrinkling off: no kinks in the force
+// law) at a quarter of the stable step.
+Scenario smoothSheetScenario() {
+  Scenario s = filmScenario();
+  s.membrane.wrinkling = false;
+  s.integrator.safety_factor = 0.25;
+  return s;
+}
+
 Model oneStowedCable() {
   Model model;
   model.cables.bar_node.resize(2, 1);
@@ -245,9 +254,9 @@ double worstBalanceOver(Simulator& sim, State& state, int steps) {
   return worst;
 }
 
-// That cable's term evaluated at time t with node 0 at the origin and node 1 at (l, 0, 0):
-// (energy [J], force on node 0 along +x, towards node 1 [N]).
-std::pair<double, double> cableAt(CableTerm& term, const Model& model, State& state, double l, double t, long long steps) {
+// A two-node bar term (cable, restraint) evaluated at time t with node 0 at the origin and node
+// 1 at (l, 0, 0): (energy [J], force on node 0 along +x, towards node 1 [N]).
+std::pair<double, double> cableAt(ForceTerm& term, const Model& model, State& state, double l, double t, long long steps) {
   state.node_position = Positions::Zero(3, 2);
   state.node_position.col(1) = Vec3(l, 0.0, 0.0);
   state.steps = steps;
@@ -373,15 +382,7 @@ TEST(Simulator, RestraintHoldsUntilCutAndBooksItsEnergy) {
   model.restraints.release_at_s = 2.0;
   RestraintTerm term;
   State state;
-  auto at = [&](double l, double t, long long steps) {
-    state.node_position = Positions::Zero(3, 2);
-    state.node_position.col(1) = Vec3(l, 0.0, 0.0);
-    state.steps = steps;
-    StepContext ctx{model, state, t, 1e-3};
-    Forces f = Forces::Zero(3, 2);
-    const double e = term.compute(ctx, f);
-    return std::make_pair(e, f(0, 0));
-  };
+  auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps); };
   EXPECT_NEAR(at(1.2, 0.0, 0).second, 200.0, 1e-9);
   EXPECT_NEAR(at(1.2, 1.0, 1).first, 20.0, 1e-9);
   EXPECT_EQ(at(0.8, 1.5, 2).second, 0.0);  // tension only
@@ -400,9 +401,7 @@ TEST(Simulator, RestraintHoldsUntilCutAndBooksItsEnergy) {
 // Cut in the middle of a run, a stretched cord across a sheet leaves the books balanced: its
 // stored energy leaves as driven work (unbooked, the whole of it would be missing at the cut).
 TEST(Simulator, CutRestraintKeepsTheEnergyBalance) {
-  Scenario s = filmScenario();
-  s.membrane.wrinkling = false;
-  s.integrator.safety_factor = 0.25;
+  Scenario s = smoothSheetScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
   CableElement cord;
   cord.node_a = 0;
@@ -504,9 +503,7 @@ TEST(Simulator, ClosingTieWorkIsBookedAsExternalWork) {
   // closes to 1e-3 at every step (measured 2e-5; the first-order split U(x, t) - U(x, t_prev) it
   // replaced was 37 % off in the first steps, 9 % at step 100, 0.9 % at the end); unbooked, the
   // whole work would be missing.
-  Scenario s = filmScenario();
-  s.membrane.wrinkling = false;
-  s.integrator.safety_factor = 0.25;
+  Scenario s = smoothSheetScenario();
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
   Tie tie;
   tie.node_a = 0;
