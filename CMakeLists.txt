@@ -98,6 +98,16 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(${name} deploy_sim)
   endforeach()
 
+  # ROS-layer unit tests (no master): test/ros/test_*.cpp.
+  file(GLOB IDP_ROS_UNIT_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/test_*.cpp)
+  foreach(src ${IDP_ROS_UNIT_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    target_compile_options(${name} PRIVATE ${IDP_WARNINGS})
+    target_compile_definitions(${name} PRIVATE IDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(${name} inflatable_deployment_ros ${GTEST_MAIN_LIBRARIES})
+  endforeach()
+
   # The core must stay ROS-free: fail if any core file includes a ROS header.
   add_test(NAME core_is_ros_free
     COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/test/check_core_ros_free.cmake)

@@ -27,7 +27,9 @@ struct MarkerOptions {
 };
 
 /// One TRIANGLE_LIST marker per member (ns "membrane", id = member index, 3 points and 3 equal
-/// colours per triangle, identity pose, unit scale) and one LINE_LIST for the cables (ns "cables").
+/// colours per triangle, identity pose, unit scale), one LINE_LIST for the cables (ns "cables")
+/// and, for a scenario with lens restraint cords, one LINE_LIST for them (ns "restraints"; action
+/// DELETE once they are cut at joints.lens_restraint_release_s).
 visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const core::State& state,
                                               const MarkerOptions& options, const ros::Time& stamp);
 
