@@ -185,6 +185,7 @@ void buildCables(const Assembly& assembly, Model& model) {
   model.cables.take_up_slack = model.scenario.joints.cables_take_up_slack;
   model.cables.reel_in_at_s = model.scenario.joints.cables_reel_in_at_s;
   model.cables.reel_tension_n = model.scenario.joints.cables_reel_tension_n;
+  model.cables.reel_tension_until_s = model.scenario.joints.cables_reel_tension_until_s;
   for (int c = 0; c < model.cables.numBars(); ++c) {
     const CableElement& cable = assembly.cables[static_cast<size_t>(c)];
     model.cables.bar_folded_excess(c) =

@@ -221,6 +221,13 @@ void JointParams::validate(const std::string& key) const {
   requireNonNegative(key + ".closing_time_s", closing_time_s, "[s]");
   requireNonNegative(key + ".cables_reel_in_at_s", cables_reel_in_at_s, "[s]");
   requireNonNegative(key + ".cables_reel_tension_n", cables_reel_tension_n, "[N]");
+  requireNonNegative(key + ".cables_reel_tension_until_s", cables_reel_tension_until_s, "[s]");
+  if (cables_reel_tension_until_s > 0.0 && cables_reel_in_at_s > 0.0 &&
+      !(cables_reel_tension_until_s > cables_reel_in_at_s && cables_reel_tension_until_s < cables_reel_in_at_s + closing_time_s)) {
+    throw ConfigError(key + ".cables_reel_tension_until_s", toText(cables_reel_tension_until_s),
+                      "a time within the reel time (" + toText(cables_reel_in_at_s) + ", " +
+                          toText(cables_reel_in_at_s + closing_time_s) + ") s, or 0");
+  }
   requireNonNegative(key + ".lens_restraint_release_s", lens_restraint_release_s, "[s]");
 }
 

@@ -431,6 +431,40 @@ TEST(Simulator, CutRestraintKeepsTheEnergyBalance) {
   EXPECT_LT(worst, 1e-2);
 }
 
+// joints.cables_reel_tension_until_s: the clutch slips at 100 N until 2.5 s, then its limit is
+// lifted and the reel goes on from the 4.9 m it had reached, on a new schedule to the design
+// length at the end of the reel time (3 s): continuous at the lift (still 100 N), 2050 N half-way
+// (rest 2.95 m against ends held at 5 m), the design length at 3 s.
+TEST(Simulator, ReelTensionLimitLiftedGoesOnFromTheLengthsReached) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = 2.0;
+  model.cables.closing_time_s = 1.0;
+  model.cables.reel_tension_n = 100.0;
+  model.cables.reel_tension_until_s = 2.5;
+  State state;
+  CableTerm term;
+  auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps).second; };
+  at(3.0, 0.0, 0);
+  at(5.0, 1.0, 1);                               // paid out
+  EXPECT_NEAR(at(5.0, 2.25, 2), 100.0, 1e-9);    // slipping
+  EXPECT_NEAR(term.restLengths()[0], 4.9, 1e-12);
+  EXPECT_NEAR(at(5.0, 2.5, 3), 100.0, 1e-9);     // the limit is lifted: no jump
+  EXPECT_NEAR(at(5.0, 2.75, 4), 2050.0, 1e-6);   // no slip any more
+  EXPECT_NEAR(term.restLengths()[0], 2.95, 1e-12);
+  at(5.0, 3.0, 5);
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 1.0);
+  Scenario s = filmScenario();
+  s.joints.cables_reel_in_at_s = 2.0;
+  s.joints.closing_time_s = 1.0;
+  s.joints.cables_reel_tension_until_s = 3.5;  // after the reel time
+  try {
+    s.joints.validate("joints");
+    ADD_FAILURE() << "a lift time after the reel time was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cables_reel_tension_until_s"), std::string::npos) << e.what();
+  }
+}
+
 // A load pulled away from a slipping reel (T = 100 N, 1 cm per step): the clutch gives 1 cm of
 // line per step at 100 N, so it takes T dl = 1 J per step out of the system (driven work -1 J)
 // and the cable's energy stays T^2 / 2k = 5 J. (U(x, r_new) - U(x, r_old) would book

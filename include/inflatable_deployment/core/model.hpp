@@ -46,6 +46,7 @@ struct BarModel {
   bool take_up_slack = false;               ///< JointParams::cables_take_up_slack (cables only)
   double reel_in_at_s = 0.0;                ///< JointParams::cables_reel_in_at_s (cables only) [s]
   double reel_tension_n = 0.0;              ///< JointParams::cables_reel_tension_n (cables only) [N]
+  double reel_tension_until_s = 0.0;        ///< JointParams::cables_reel_tension_until_s (cables only) [s]
   double release_at_s = 0.0;                ///< restraints: cut at this time, no force from then on [s]
   int numBars() const { return static_cast<int>(bar_node.cols()); }
 };

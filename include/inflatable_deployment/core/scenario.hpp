@@ -237,6 +237,13 @@ struct JointParams {
   /// this pays out (a slip clutch) instead of dragging a snagged load through the structure; it
   /// locks at its design length once reeled in. 0: no limit.
   double cables_reel_tension_n = 0.0;
+  /// > 0 (with a tension limit): the limit holds until this time, then is lifted; the reel goes on
+  /// from the lengths reached to the design length by the end of the reel time
+  /// (cables_reel_in_at_s + closing_time_s), whatever the tension [s]. Like a winch hoisting
+  /// gently, then tensioning: a hoist pulling harder than a tube's Euler load (about 46 N for
+  /// the antenna's 8 m tubes, pi^2 E t pi r^3 / L^2) buckles it when the load snags; a reel that
+  /// slips cannot draw the lens out against its own inflation. 0: the limit holds throughout.
+  double cables_reel_tension_until_s = 0.0;
   /// > 0: every lens is held folded by tension-only cords from each rim node to the reflector's
   /// and the canopy's apex (at their stowed distance, of the cable material) until this time, when they are cut
   /// (their stored energy leaves the books as driven work) [s]. Like the restraint a stowed

@@ -113,6 +113,7 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     rest_ = stowedRestLengths(bars);
     tension_.assign(static_cast<std::size_t>(num), 0.0);
     reeling_ = false;
+    clutch_released_ = false;
   }
   const double t = ctx.time_s;
   if (t >= bars.reel_in_at_s && !reeling_) {
@@ -128,7 +129,25 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     }
     reeling_ = true;
   }
-  const double left = bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s) : 0.0;
+  const double reel_end = bars.reel_in_at_s + bars.closing_time_s;
+  bool slip = bars.reel_tension_n > 0.0;
+  if (slip && reeling_ && bars.reel_tension_until_s > 0.0 && t >= bars.reel_tension_until_s) {
+    // The clutch's limit is lifted: the reel goes on from the lengths it has reached, on a new
+    // linear schedule to the design length at the end of the reel time (continuous: the
+    // slipped cables do not jump to the old schedule).
+    if (!clutch_released_) {
+      reel_from_ = rest_;
+      released_at_s_ = t;
+      clutch_released_ = true;
+    }
+    slip = false;
+  }
+  double left = 0.0;
+  if (clutch_released_) {
+    left = reel_end > released_at_s_ ? std::max(0.0, 1.0 - (t - released_at_s_) / (reel_end - released_at_s_)) : 0.0;
+  } else if (bars.closing_time_s > 0.0) {
+    left = std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s);
+  }
   double energy = 0.0, driven = 0.0;
   for (int b = 0; b < num; ++b) {
     const auto q = static_cast<std::size_t>(b);
@@ -140,7 +159,7 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
       if (rest_[q] > design) {  // still reeling in; locked at the design length once there
         double r = design + left * (reel_from_[q] - design);
         // A slip clutch: pulled harder than the limit, the reel gives line out.
-        if (bars.reel_tension_n > 0.0 && k > 0.0) r = std::max(r, (x.col(nb) - x.col(na)).norm() - bars.reel_tension_n / k);
+        if (slip && k > 0.0) r = std::max(r, (x.col(nb) - x.col(na)).norm() - bars.reel_tension_n / k);
         rest_[q] = std::max(design, r);
       }
     } else {

@@ -64,6 +64,8 @@ class CableTerm : public ForceTerm {
   std::vector<double> reel_from_;
   std::vector<double> tension_;  ///< reel mode: each cable's tension at the last compute() [N]
   bool reeling_ = false;
+  bool clutch_released_ = false;  ///< BarModel::reel_tension_until_s passed: no slip, re-based schedule
+  double released_at_s_ = 0.0;
   double driven_ = 0.0;      ///< the last compute()'s driven work, whatever the mode [J]
   BarClosingWork closing_;
 };
