@@ -186,6 +186,7 @@ void buildCables(const Assembly& assembly, Model& model) {
   model.cables.reel_in_at_s = model.scenario.joints.cables_reel_in_at_s;
   model.cables.reel_tension_n = model.scenario.joints.cables_reel_tension_n;
   model.cables.reel_tension_until_s = model.scenario.joints.cables_reel_tension_until_s;
+  model.cables.reel_tension_lift_length_m = model.scenario.joints.cables_reel_tension_lift_length_m;
   for (int c = 0; c < model.cables.numBars(); ++c) {
     const CableElement& cable = assembly.cables[static_cast<size_t>(c)];
     model.cables.bar_folded_excess(c) =

@@ -222,6 +222,7 @@ void JointParams::validate(const std::string& key) const {
   requireNonNegative(key + ".cables_reel_in_at_s", cables_reel_in_at_s, "[s]");
   requireNonNegative(key + ".cables_reel_tension_n", cables_reel_tension_n, "[N]");
   requireNonNegative(key + ".cables_reel_tension_until_s", cables_reel_tension_until_s, "[s]");
+  requireNonNegative(key + ".cables_reel_tension_lift_length_m", cables_reel_tension_lift_length_m, "[m]");
   if (cables_reel_tension_until_s > 0.0 && cables_reel_in_at_s > 0.0 &&
       !(cables_reel_tension_until_s > cables_reel_in_at_s && cables_reel_tension_until_s < cables_reel_in_at_s + closing_time_s)) {
     throw ConfigError(key + ".cables_reel_tension_until_s", toText(cables_reel_tension_until_s),

@@ -321,6 +321,7 @@ Scenario convert(const YAML::Node& root) {
     j.get("cables_reel_in_at_s", s.joints.cables_reel_in_at_s);
     j.get("cables_reel_tension_n", s.joints.cables_reel_tension_n);
     j.get("cables_reel_tension_until_s", s.joints.cables_reel_tension_until_s);
+    j.get("cables_reel_tension_lift_length_m", s.joints.cables_reel_tension_lift_length_m);
     j.get("lens_restraint_release_s", s.joints.lens_restraint_release_s);
     j.finish();
   }

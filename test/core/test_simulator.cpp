@@ -465,6 +465,29 @@ TEST(Simulator, ReelTensionLimitLiftedGoesOnFromTheLengthsReached) {
   }
 }
 
+// joints.cables_reel_tension_lift_length_m: the limit (100 N) holds while the load is far (5 m
+// against a 1 m design length) and is lifted once it has come within 0.5 m; from then on the reel
+// does not slip (400 N at the end of the re-based schedule, ends at 1.4 m), and 0.6 m away it was
+// still limited.
+TEST(Simulator, ReelTensionLimitLiftedOnceTheLoadIsClose) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = 2.0;
+  model.cables.closing_time_s = 1.0;
+  model.cables.reel_tension_n = 100.0;
+  model.cables.reel_tension_lift_length_m = 0.5;
+  State state;
+  CableTerm term;
+  auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps).second; };
+  at(3.0, 0.0, 0);
+  at(5.0, 1.0, 1);                                // paid out
+  EXPECT_NEAR(at(5.0, 2.2, 2), 100.0, 1e-9);      // far: slipping at the limit
+  EXPECT_NEAR(at(1.6, 2.3, 3), 0.0, 1e-9);        // 0.6 m away: still limited (slack now)
+  EXPECT_EQ(at(1.4, 2.4, 4), 0.0);                // 0.4 m: lifted, re-based on the 3.8 m reached
+  EXPECT_NEAR(term.restLengths()[0], 3.8, 1e-12); // (the schedule at 2.3 s: 1 + 0.7 x 4)
+  EXPECT_NEAR(at(1.4, 3.0, 5), 400.0, 1e-9);      // the schedule's end (3 s): no slip
+  EXPECT_DOUBLE_EQ(term.restLengths()[0], 1.0);
+}
+
 // A load pulled away from a slipping reel (T = 100 N, 1 cm per step): the clutch gives 1 cm of
 // line per step at 100 N, so it takes T dl = 1 J per step out of the system (driven work -1 J)
 // and the cable's energy stays T^2 / 2k = 5 J. (U(x, r_new) - U(x, r_old) would book

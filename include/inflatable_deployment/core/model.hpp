@@ -47,6 +47,7 @@ struct BarModel {
   double reel_in_at_s = 0.0;                ///< JointParams::cables_reel_in_at_s (cables only) [s]
   double reel_tension_n = 0.0;              ///< JointParams::cables_reel_tension_n (cables only) [N]
   double reel_tension_until_s = 0.0;        ///< JointParams::cables_reel_tension_until_s (cables only) [s]
+  double reel_tension_lift_length_m = 0.0;  ///< JointParams::cables_reel_tension_lift_length_m (cables only) [m]
   double release_at_s = 0.0;                ///< restraints: cut at this time, no force from then on [s]
   int numBars() const { return static_cast<int>(bar_node.cols()); }
 };

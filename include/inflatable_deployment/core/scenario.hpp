@@ -244,6 +244,11 @@ struct JointParams {
   /// the antenna's 8 m tubes, pi^2 E t pi r^3 / L^2) buckles it when the load snags; a reel that
   /// slips cannot draw the lens out against its own inflation. 0: the limit holds throughout.
   double cables_reel_tension_until_s = 0.0;
+  /// > 0 (with a tension limit): the limit is also lifted, as above, once the cables' mean
+  /// end-to-end length has come within this distance of their mean design length: once the
+  /// hoisted load is near its place, a condition instead of a time (a load snagged on the way up
+  /// keeps the limit, and the structure) [m]. 0: no such condition.
+  double cables_reel_tension_lift_length_m = 0.0;
   /// > 0: every lens is held folded by tension-only cords from each rim node to the reflector's
   /// and the canopy's apex (at their stowed distance, of the cable material) until this time, when they are cut
   /// (their stored energy leaves the books as driven work) [s]. Like the restraint a stowed

@@ -129,22 +129,28 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
     }
     reeling_ = true;
   }
-  const double reel_end = bars.reel_in_at_s + bars.closing_time_s;
   bool slip = bars.reel_tension_n > 0.0;
-  if (slip && reeling_ && bars.reel_tension_until_s > 0.0 && t >= bars.reel_tension_until_s) {
-    // The clutch's limit is lifted: the reel goes on from the lengths it has reached, on a new
-    // linear schedule to the design length at the end of the reel time (continuous: the
-    // slipped cables do not jump to the old schedule).
-    if (!clutch_released_) {
+  if (slip && reeling_ && !clutch_released_) {
+    bool lift = bars.reel_tension_until_s > 0.0 && t >= bars.reel_tension_until_s;
+    if (!lift && bars.reel_tension_lift_length_m > 0.0 && num > 0) {  // the load has come close
+      double excess = 0.0;
+      for (int b = 0; b < num; ++b) excess += (x.col(bars.bar_node(1, b)) - x.col(bars.bar_node(0, b))).norm() - bars.bar_rest_length(b);
+      lift = excess / num <= bars.reel_tension_lift_length_m;
+    }
+    if (lift) {
+      // The clutch's limit is lifted: the reel goes on from the lengths it has reached, on a new
+      // linear schedule to the design length at the end of the reel time, or half a reel time
+      // from now if later (continuous: the slipped cables do not jump to the old schedule).
       reel_from_ = rest_;
       released_at_s_ = t;
+      release_end_s_ = std::max(bars.reel_in_at_s + bars.closing_time_s, t + 0.5 * bars.closing_time_s);
       clutch_released_ = true;
     }
-    slip = false;
   }
+  if (clutch_released_) slip = false;
   double left = 0.0;
   if (clutch_released_) {
-    left = reel_end > released_at_s_ ? std::max(0.0, 1.0 - (t - released_at_s_) / (reel_end - released_at_s_)) : 0.0;
+    left = release_end_s_ > released_at_s_ ? std::max(0.0, 1.0 - (t - released_at_s_) / (release_end_s_ - released_at_s_)) : 0.0;
   } else if (bars.closing_time_s > 0.0) {
     left = std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s);
   }

@@ -64,8 +64,9 @@ class CableTerm : public ForceTerm {
   std::vector<double> reel_from_;
   std::vector<double> tension_;  ///< reel mode: each cable's tension at the last compute() [N]
   bool reeling_ = false;
-  bool clutch_released_ = false;  ///< BarModel::reel_tension_until_s passed: no slip, re-based schedule
+  bool clutch_released_ = false;  ///< the slip limit lifted (reel_tension_until_s / _lift_length_m): no slip, re-based schedule
   double released_at_s_ = 0.0;
+  double release_end_s_ = 0.0;   ///< end of the re-based schedule [s]
   double driven_ = 0.0;      ///< the last compute()'s driven work, whatever the mode [J]
   BarClosingWork closing_;
 };
