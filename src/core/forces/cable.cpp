@@ -38,6 +38,13 @@ double barForces(const BarModel& bars, bool tension_only, const Positions& x, Fo
   return energy;
 }
 
+/// The work a mechanism does by changing a bar's rest length by dr [m] (booked as driven work):
+/// -(F_prev + F) / 2 dr [J], against the mean of the bar force [N] applied at the previous step and
+/// at this one, the trapezoid the energy books use for the motion. (U(x, r) - U(x, r_prev) is first
+/// order, and wrong when the rest length follows the load within a step, as a slipping reel's does:
+/// U(x, r_prev) then holds the stretch k dl of the step's motion dl, a spurious k dl^2 / 2.)
+double restChangeWork(double force_prev_n, double force_n, double dr_m) { return -0.5 * (force_prev_n + force_n) * dr_m; }
+
 /// The stowed rest lengths: design + folded excess (design alone without an excess vector) [m].
 std::vector<double> stowedRestLengths(const BarModel& bars) {
   const int num = bars.numBars();
@@ -75,7 +82,7 @@ void BarClosingWork::update(const BarModel& bars, bool tension_only, const Posit
     const double rest = bars.bar_rest_length(b) + f_now * excess;
     double tension = bars.bar_axial_stiffness(b) * ((x.col(bars.bar_node(1, b)) - x.col(bars.bar_node(0, b))).norm() - rest);
     if (tension_only) tension = std::max(0.0, tension);
-    if (moving) work_ -= 0.5 * (force_[q] + tension) * (f_now - f_before) * excess;
+    if (moving) work_ += restChangeWork(force_[q], tension, (f_now - f_before) * excess);
     force_[q] = tension;
   }
   previous_time_s_ = time_s;
@@ -127,6 +134,8 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
       const double l = (x.col(bars.bar_node(1, b)) - x.col(bars.bar_node(0, b))).norm();
       reel_from_[q] = std::max(bars.bar_rest_length(b), std::min(rest_[q], l));
     }
+    schedule_from_s_ = bars.reel_in_at_s;
+    schedule_to_s_ = bars.reel_in_at_s + bars.closing_time_s;
     reeling_ = true;
   }
   bool slip = bars.reel_tension_n > 0.0;
@@ -142,45 +151,41 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
       // linear schedule to the design length at the end of the reel time, or half a reel time
       // from now if later (continuous: the slipped cables do not jump to the old schedule).
       reel_from_ = rest_;
-      released_at_s_ = t;
-      release_end_s_ = std::max(bars.reel_in_at_s + bars.closing_time_s, t + 0.5 * bars.closing_time_s);
+      schedule_to_s_ = std::max(schedule_to_s_, t + 0.5 * bars.closing_time_s);
+      schedule_from_s_ = t;
       clutch_released_ = true;
     }
   }
   if (clutch_released_) slip = false;
-  double left = 0.0;
-  if (clutch_released_) {
-    left = release_end_s_ > released_at_s_ ? std::max(0.0, 1.0 - (t - released_at_s_) / (release_end_s_ - released_at_s_)) : 0.0;
-  } else if (bars.closing_time_s > 0.0) {
-    left = std::max(0.0, 1.0 - (t - bars.reel_in_at_s) / bars.closing_time_s);
-  }
+  // The share of the way from reel_from_ to the design length still to go.
+  const double left = schedule_to_s_ > schedule_from_s_
+                          ? std::max(0.0, 1.0 - (t - schedule_from_s_) / (schedule_to_s_ - schedule_from_s_))
+                          : 0.0;
   double energy = 0.0, driven = 0.0;
   for (int b = 0; b < num; ++b) {
     const auto q = static_cast<std::size_t>(b);
     const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
     const double k = bars.bar_axial_stiffness(b);
+    const double l = (x.col(nb) - x.col(na)).norm();
     const double rest_before = rest_[q];
     if (reeling_) {
       const double design = bars.bar_rest_length(b);
       if (rest_[q] > design) {  // still reeling in; locked at the design length once there
         double r = design + left * (reel_from_[q] - design);
         // A slip clutch: pulled harder than the limit, the reel gives line out.
-        if (slip && k > 0.0) r = std::max(r, (x.col(nb) - x.col(na)).norm() - bars.reel_tension_n / k);
+        if (slip && k > 0.0) r = std::max(r, l - bars.reel_tension_n / k);
         rest_[q] = std::max(design, r);
       }
     } else {
-      rest_[q] = std::max(rest_[q], (x.col(nb) - x.col(na)).norm());  // paid out: never taut
+      rest_[q] = std::max(rest_[q], l);  // paid out: never taut
     }
     const double e = addBarForce(na, nb, rest_[q], k, true, x, &force);
-    const double tension = k * std::max(0.0, (x.col(nb) - x.col(na)).norm() - rest_[q]);
+    const double tension = k * std::max(0.0, l - rest_[q]);
     // Only the reel does work: paying out happens at zero tension (booking U(x, r_old) there, the
     // stretch of one step's motion at k = E A / L0, came to -300 J over a second of the antenna).
-    // The reel's work is -(T_prev + T) / 2 x (r - r_prev), the rest-length change against the
-    // tension the step actually applied (the trapezoid the books use for the motion), not
-    // U(x, r) - U(x, r_prev): when the clutch slips, r follows the load within one step, U(x, r_prev)
-    // holds the stretch k dl of the step's motion dl, and that difference booked a spurious
-    // k dl^2 / 2 per step and cable (some 500 J/s of the antenna's hoist).
-    if (reeling_) driven -= 0.5 * (tension_[q] + tension) * (rest_[q] - rest_before);
+    // The reel's work is restChangeWork (the slipping clutch's r follows the load within a step:
+    // U(x, r) - U(x, r_prev) booked some 500 J/s of spurious k dl^2 / 2 in the antenna's hoist).
+    if (reeling_) driven += restChangeWork(tension_[q], tension, rest_[q] - rest_before);
     tension_[q] = tension;
     energy += e;
   }

@@ -65,8 +65,8 @@ class CableTerm : public ForceTerm {
   std::vector<double> tension_;  ///< reel mode: each cable's tension at the last compute() [N]
   bool reeling_ = false;
   bool clutch_released_ = false;  ///< the slip limit lifted (reel_tension_until_s / _lift_length_m): no slip, re-based schedule
-  double released_at_s_ = 0.0;
-  double release_end_s_ = 0.0;   ///< end of the re-based schedule [s]
+  double schedule_from_s_ = 0.0;  ///< the linear reel schedule runs from this time ...
+  double schedule_to_s_ = 0.0;    ///< ... to this one [s] (re-based when the slip limit is lifted)
   double driven_ = 0.0;      ///< the last compute()'s driven work, whatever the mode [J]
   BarClosingWork closing_;
 };
