@@ -11,12 +11,14 @@
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "config_error_fixtures.hpp"
 #include "member_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 
 namespace {
 
+using config_error_fixtures::configErrorKey;
 using member_fixtures::antennaLens;
 using member_fixtures::antennaTorus;
 using member_fixtures::singleMemberScenario;
@@ -157,12 +159,7 @@ TEST(GeometryTube, CreaseGapRatioSetsTheCreaseThickness) {
   EXPECT_NEAR(thicker.first, 0.4 * 0.012, 0.02 * 0.4 * 0.012);
   EXPECT_NEAR(thicker.second, 0.4 * 0.012, 0.02 * 0.4 * 0.012);
   t.fold.crease_gap_ratio = -0.1;
-  try {
-    t.fold.validate("members[0].fold", MemberType::Tube);
-    ADD_FAILURE() << "a negative crease_gap_ratio was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("crease_gap_ratio"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(configErrorKey([&] { t.fold.validate("members[0].fold", MemberType::Tube); }), "members[0].fold.crease_gap_ratio");
 }
 
 TEST(GeometryTorus, VolumesStrainContact) {
@@ -249,10 +246,5 @@ TEST(GeometryLens, MaxHeightSetsTheFoldedHeight) {
   }
   MemberParams bad = antennaLens(1, "film");
   bad.fold.max_height_m = -0.1;
-  try {
-    bad.fold.validate("members.lens.fold", MemberType::Lens);
-    ADD_FAILURE() << "a negative max_height_m was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("max_height_m"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(configErrorKey([&] { bad.fold.validate("members.lens.fold", MemberType::Lens); }), "members.lens.fold.max_height_m");
 }

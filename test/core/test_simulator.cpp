@@ -14,6 +14,7 @@
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/simulator.hpp"
 
+#include "config_error_fixtures.hpp"
 #include "membrane_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
@@ -245,6 +246,16 @@ Model oneStowedCable() {
   return model;
 }
 
+// That cable on a reel: paid out until reel_in_at_s, reeled in over 1 s, slipping above
+// tension_n (0: no limit).
+Model oneReeledCable(double reel_in_at_s, double tension_n = 0.0) {
+  Model model = oneStowedCable();
+  model.cables.reel_in_at_s = reel_in_at_s;
+  model.cables.closing_time_s = 1.0;
+  model.cables.reel_tension_n = tension_n;
+  return model;
+}
+
 // Steps `sim` from a reset `state` `steps` times; the largest energy-balance error on the way
 // (stops at a pause, which the caller asserts against).
 double worstBalanceOver(Simulator& sim, State& state, int steps) {
@@ -300,9 +311,7 @@ TEST(Simulator, CableTakesUpItsSlackWithoutPulling) {
 // held at 5 m with T = k (5 - r(t)), and the reel's work -(T_old + T_new) / 2 (r_new - r_old) is reported
 // as driven work (over the reel-in, the energy it stored in the held cable).
 TEST(Simulator, CablePaidOutThenReeledIn) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 2.0;
-  model.cables.closing_time_s = 1.0;
+  Model model = oneReeledCable(2.0);
   State state;
   CableTerm term;
   double driven = 0.0;
@@ -332,9 +341,7 @@ TEST(Simulator, CablePaidOutThenReeledIn) {
 // The reel takes up the slack first: paid out to 5 m, with the ends back at 4 m when it starts,
 // it reels in from 4 m (taut at once), not from 5 m (slack for the first quarter of the reel time).
 TEST(Simulator, ReelTakesUpTheSlackWhenItStarts) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 2.0;
-  model.cables.closing_time_s = 1.0;
+  Model model = oneReeledCable(2.0);
   State state;
   CableTerm term;
   auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps); };
@@ -351,10 +358,7 @@ TEST(Simulator, ReelTakesUpTheSlackWhenItStarts) {
 // (100 N here: T = 100 N, not 2000 N, half-way and after the reel time); once the ends come within
 // the design length the cable locks there and is a plain cable again (no slip at 1000 N).
 TEST(Simulator, ReelSlipsAtItsTensionLimitThenLocks) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 2.0;
-  model.cables.closing_time_s = 1.0;
-  model.cables.reel_tension_n = 100.0;
+  Model model = oneReeledCable(2.0, 100.0);
   State state;
   CableTerm term;
   auto at = [&](double l, double t, long long steps) { return cableAt(term, model, state, l, t, steps).second; };
@@ -436,10 +440,7 @@ TEST(Simulator, CutRestraintKeepsTheEnergyBalance) {
 // length at the end of the reel time (3 s): continuous at the lift (still 100 N), 2050 N half-way
 // (rest 2.95 m against ends held at 5 m), the design length at 3 s.
 TEST(Simulator, ReelTensionLimitLiftedGoesOnFromTheLengthsReached) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 2.0;
-  model.cables.closing_time_s = 1.0;
-  model.cables.reel_tension_n = 100.0;
+  Model model = oneReeledCable(2.0, 100.0);
   model.cables.reel_tension_until_s = 2.5;
   State state;
   CableTerm term;
@@ -457,12 +458,7 @@ TEST(Simulator, ReelTensionLimitLiftedGoesOnFromTheLengthsReached) {
   s.joints.cables_reel_in_at_s = 2.0;
   s.joints.closing_time_s = 1.0;
   s.joints.cables_reel_tension_until_s = 3.5;  // after the reel time
-  try {
-    s.joints.validate("joints");
-    ADD_FAILURE() << "a lift time after the reel time was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cables_reel_tension_until_s"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(config_error_fixtures::configErrorKey([&] { s.joints.validate("joints"); }), "joints.cables_reel_tension_until_s");
 }
 
 // joints.cables_reel_tension_lift_length_m: the limit (100 N) holds while the load is far (5 m
@@ -470,10 +466,7 @@ TEST(Simulator, ReelTensionLimitLiftedGoesOnFromTheLengthsReached) {
 // does not slip (400 N at the end of the re-based schedule, ends at 1.4 m), and 0.6 m away it was
 // still limited.
 TEST(Simulator, ReelTensionLimitLiftedOnceTheLoadIsClose) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 2.0;
-  model.cables.closing_time_s = 1.0;
-  model.cables.reel_tension_n = 100.0;
+  Model model = oneReeledCable(2.0, 100.0);
   model.cables.reel_tension_lift_length_m = 0.5;
   State state;
   CableTerm term;
@@ -493,10 +486,7 @@ TEST(Simulator, ReelTensionLimitLiftedOnceTheLoadIsClose) {
 // and the cable's energy stays T^2 / 2k = 5 J. (U(x, r_new) - U(x, r_old) would book
 // -(T dl + k dl^2 / 2) = -1.05 J: the stretch of one step's motion, which the applied force never had.)
 TEST(Simulator, SlippingReelBooksTensionTimesSlip) {
-  Model model = oneStowedCable();
-  model.cables.reel_in_at_s = 1.0;
-  model.cables.closing_time_s = 1.0;
-  model.cables.reel_tension_n = 100.0;
+  Model model = oneReeledCable(1.0, 100.0);
   State state;
   CableTerm term;
   cableAt(term, model, state, 3.0, 0.0, 0);
