@@ -7,7 +7,7 @@ compartment_pressures.png  gauge pressure of every compartment against time
 fold_angles.png            included angle of every hinge against time
 tip_coordinates.png        tip-ring centroid x and z of every tube against time
 energy.png                 kinetic, strain, work, dissipated and the balance error
-member_measures.png        tube length / torus outer diameter / lens best-fit focal length
+member_measures.png        tube length / torus outer diameter / lens rim diameter
 joint_velocities.png       speed of the tracked nodes (antenna joints) against time
 """
 import csv
