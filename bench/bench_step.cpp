@@ -225,6 +225,55 @@ void BM_EdgeSpringLoopAntenna(benchmark::State& st) {
 BENCHMARK(BM_EdgeSpringLoopAntenna)->ArgsProduct({{1, 2, 4, 8}})->ArgNames({"r"})->MinTime(0.1)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------------------------------------
+// (a') The antenna in backward-Euler steps (integrator.scheme implicit, h = 20 x the explicit
+// step): the same steps 6-25 of the run, so that rtf compares with BM_AntennaStep's.
+
+DeploymentSession& implicitAntennaSession(int refinement) {
+  static std::map<int, std::unique_ptr<DeploymentSession>> cache;
+  std::unique_ptr<DeploymentSession>& s = cache[refinement];
+  if (!s) {
+    Scenario scenario = antennaScenario(refinement, 1);
+    scenario.integrator.scheme = "implicit";
+    s = std::make_unique<DeploymentSession>(scenario);
+  }
+  return *s;
+}
+
+void BM_AntennaImplicitStep(benchmark::State& st) {
+  const int refinement = static_cast<int>(st.range(0));
+  DeploymentSession* session = nullptr;
+  try {
+    session = &implicitAntennaSession(refinement);
+  } catch (const std::exception& e) {
+    st.SkipWithError(e.what());
+    return;
+  }
+  restart(*session);
+  const std::vector<TermProfile> before = session->profile();
+  const IntegratorDiagnostics start_diagnostics = session->state().integrator;
+  long long steps = 0, solves = 0;
+  const auto start = Clock::now();
+  for (auto _ : st) {
+    if (!session->step()) {
+      st.SkipWithError(("paused: " + session->state().pause.reason).c_str());
+      return;
+    }
+    ++steps;
+    solves += session->state().integrator.newton_iterations;
+  }
+  const double wall = secondsSince(start);
+  const double triangles = session->model().numTriangles();
+  const IntegratorDiagnostics& d = session->state().integrator;
+  profileCounters(st, before, session->profile(), static_cast<double>(steps), triangles);
+  st.counters["newton_solves"] = static_cast<double>(solves) / static_cast<double>(steps);
+  st.counters["jacobians"] = static_cast<double>(d.jacobians - start_diagnostics.jacobians) / static_cast<double>(steps);
+  st.counters["unconverged"] = static_cast<double>(d.unconverged_steps - start_diagnostics.unconverged_steps) / static_cast<double>(steps);
+  stepCounters(st, wall, static_cast<double>(steps), triangles, session->state().time_step_s,
+               bareLoopSeconds(session->model(), session->state().node_position));
+}
+BENCHMARK(BM_AntennaImplicitStep)->ArgsProduct({{1, 2}})->ArgNames({"r"})->Iterations(kAntennaSteps)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// ---------------------------------------------------------------------------------------------
 // (b) Flat sheets, membrane + contact
 
 struct SheetSim {
@@ -274,6 +323,72 @@ BENCHMARK(BM_SheetStep)
     ->MinTime(0.3)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
+
+// ---------------------------------------------------------------------------------------------
+// (b') A quasi-static problem three ways: the bench sheet (1 m, 512 triangles) pre-stretched by
+// 0.5 %, its edges fixed, a 20 N point load at its centre from t = 0, the fundamental mode
+// critically damped; 0.2 s simulated (about 20 periods: at rest) explicit (scheme 0), "auto"
+// (1) and backward Euler throughout (2, h = 20 x the explicit step). Counters: rtf, the centre
+// deflection w_m at the end (the static solution once at rest), the steps taken.
+
+class CentreLoad : public ForceTerm {
+ public:
+  CentreLoad(int node, double load_n) : node_(node), load_n_(load_n) {}
+  const char* name() const override { return "point_load"; }
+  ForceKind kind() const override { return ForceKind::External; }
+  double compute(StepContext&, Forces& force) override {
+    force(2, node_) += load_n_;
+    return 0.0;
+  }
+
+ private:
+  int node_;
+  double load_n_;
+};
+
+void BM_LoadedSheetToRest(benchmark::State& st) {
+  static const char* kSchemes[] = {"explicit", "auto", "implicit"};
+  const int scheme = static_cast<int>(st.range(0));
+  Scenario s = filmScenario();
+  const MembraneMaterial& film = s.materials.at("film");
+  const int n = 16;
+  Sheet sheet = makeSheet(2 * n * n, s);
+  Assembly a = sheet.model->assembly;
+  const double stretch = 1.005;
+  a.folded = a.unstressed * stretch;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      if (i == 0 || j == 0 || i == n || j == n) a.fixed_nodes.push_back(j * (n + 1) + i);
+  const double tension = film.youngs_modulus_pa * 0.5 * (stretch * stretch - 1) / (1 - film.poisson_ratio) * film.thickness_m;
+  s.damping.reference_frequency_hz = std::sqrt(tension / (film.density_kg_m3 * film.thickness_m)) * std::sqrt(2.0) / 2.0;
+  s.damping.mass_proportional_ratio = 1.0;
+  s.integrator.scheme = kSchemes[scheme];
+  s.integrator.threads = 1;
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+  const int centre = (n / 2) * (n + 1) + n / 2;
+  double wall = 0.0, w = 0.0, simulated = 0.0;
+  long long steps = 0;
+  for (auto _ : st) {
+    Simulator sim(model);
+    sim.addTerm(std::make_unique<CentreLoad>(centre, 20.0));
+    State state;
+    sim.reset(state);
+    const auto start = Clock::now();
+    sim.run(state, 0.2);
+    wall += secondsSince(start);
+    if (state.pause.paused) {
+      st.SkipWithError(("paused: " + state.pause.reason).c_str());
+      return;
+    }
+    w = state.node_position(2, centre);
+    simulated += state.time_s;
+    steps += state.steps;
+  }
+  st.counters["rtf"] = simulated / wall;
+  st.counters["w_m"] = w;
+  st.counters["steps"] = static_cast<double>(steps) / static_cast<double>(st.iterations());
+}
+BENCHMARK(BM_LoadedSheetToRest)->DenseRange(0, 2)->ArgNames({"scheme"})->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------
 // The peer: Bullet soft body on the same antenna mesh

@@ -247,6 +247,17 @@ void IntegratorParams::validate(const std::string& key) const {
   requirePositive(key + ".energy_blowup_factor", energy_blowup_factor, "[-]");
   if (relaxation_steps < 0) throw ConfigError(key + ".relaxation_steps", toText(relaxation_steps), "an integer >= 0 (0 = no relaxation)");
   requirePositive(key + ".relaxation_tolerance", relaxation_tolerance, "[-]");
+  if (scheme != "explicit" && scheme != "implicit" && scheme != "auto") {
+    throw ConfigError(key + ".scheme", scheme, "explicit, implicit or auto");
+  }
+  requireNonNegative(key + ".implicit_time_step_s", implicit_time_step_s, "[s] (0 = 20 x the explicit step)");
+  requirePositive(key + ".implicit_below_kinetic_ratio", implicit_below_kinetic_ratio, "[-]");
+  if (implicit_dwell_steps < 1) throw ConfigError(key + ".implicit_dwell_steps", toText(implicit_dwell_steps), "an integer >= 1");
+  if (implicit_newton_iterations < 1 || implicit_newton_iterations > 100) {
+    throw ConfigError(key + ".implicit_newton_iterations", toText(implicit_newton_iterations), "an integer in [1, 100]");
+  }
+  requireRange(key + ".implicit_tolerance", implicit_tolerance, 1e-14, 0.5, "a relative residual in [1e-14, 0.5]");
+  if (implicit_jacobian_reuse < 1) throw ConfigError(key + ".implicit_jacobian_reuse", toText(implicit_jacobian_reuse), "an integer >= 1");
 }
 
 void OutputParams::validate(const std::string& key) const {

@@ -341,6 +341,13 @@ Scenario convert(const YAML::Node& root) {
     i.get("energy_blowup_factor", s.integrator.energy_blowup_factor);
     i.get("relaxation_steps", s.integrator.relaxation_steps);
     i.get("relaxation_tolerance", s.integrator.relaxation_tolerance);
+    i.get("scheme", s.integrator.scheme);
+    i.get("implicit_time_step_s", s.integrator.implicit_time_step_s);
+    i.get("implicit_below_kinetic_ratio", s.integrator.implicit_below_kinetic_ratio);
+    i.get("implicit_dwell_steps", s.integrator.implicit_dwell_steps);
+    i.get("implicit_newton_iterations", s.integrator.implicit_newton_iterations);
+    i.get("implicit_tolerance", s.integrator.implicit_tolerance);
+    i.get("implicit_jacobian_reuse", s.integrator.implicit_jacobian_reuse);
     i.finish();
   }
   {

@@ -76,6 +76,7 @@ void DeploymentSession::relax() {
   // peak every node is stopped, so the stored strain energy leaves by steps instead of as motion.
   const IntegratorParams& p = model_->scenario.integrator;
   impl_->pressure->suspendValves(true);
+  impl_->simulator->setExplicitOnly(true);  // the kinetic-damping peaks are those of central differences
   relaxation_ = Relaxation();
   double previous = 0.0;
   int steps = 0, peaks = 0;
@@ -97,6 +98,7 @@ void DeploymentSession::relax() {
     previous = kinetic;
   }
   impl_->pressure->suspendValves(false);
+  impl_->simulator->setExplicitOnly(false);
   relaxation_.steps = steps;
   relaxation_.peaks = peaks;
   relaxation_.converged = converged;

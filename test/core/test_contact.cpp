@@ -544,3 +544,22 @@ TEST(ContactForce, FootprintRampIsContinuousAndItsNodeForceIsTheGradient) {
     EXPECT_LT(f.rowwise().sum().norm(), 1e-12 * f.col(3).norm());
   }
 }
+
+TEST(Contact, BackwardEulerStepsCapThePenaltyAtTheStepsStableStiffness) {
+  // In a backward-Euler step the penalty stays explicit: every node's stiffness, the E t floor
+  // included, is capped at kStableStiffnessFraction m / h^2 (a soft constraint of the step in
+  // use); an explicit step restores the given stiffness.
+  const Assembly a = nodeAndTriangle(Vec3(0.2, 0.2, 0.5));
+  const double mass = 1e-3, stiffness = 1e4;
+  const Model model = makeModel(a, mass);
+  ContactTerm term(model, givenParameters(a, 0.01, stiffness));
+  const int probe = 3;
+  EXPECT_EQ(term.nodeStiffness(probe), stiffness);
+  const double h = 1e-3;  // cap 0.15 x 1e-3 / 1e-6 = 150 N/m
+  term.timeStepChanged(h, true);
+  EXPECT_NEAR(term.nodeStiffness(probe), ContactModel::kStableStiffnessFraction * mass / (h * h), 1e-9);
+  term.timeStepChanged(1e-5, true);  // cap 1.5e6 N/m: the given stiffness
+  EXPECT_EQ(term.nodeStiffness(probe), stiffness);
+  term.timeStepChanged(h, false);
+  EXPECT_EQ(term.nodeStiffness(probe), stiffness);
+}

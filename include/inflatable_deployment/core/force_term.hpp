@@ -10,6 +10,10 @@
 /// A Conservative term whose potential depends on time (a mechanism drawing lines in) reports the
 /// work that change did at fixed positions through drivenWork(); it is booked as external work.
 
+#include <functional>
+#include <utility>
+#include <vector>
+
 #include "inflatable_deployment/core/state.hpp"
 #include "inflatable_deployment/core/types.hpp"
 
@@ -52,6 +56,34 @@ class ForceTerm {
   /// The Simulator books the change dx as the impulse force (m/dt^2 + c/2dt) dx of kind Dissipative.
   /// Throws NumericalError to pause the run. Returns true if it changed `next`. Default: nothing.
   virtual bool filterUpdate(StepContext& /*ctx*/, Positions& /*next*/) { return false; }
+
+  // Backward-Euler steps (implicit.hpp). A term that implements implicitForce() enters the
+  // step's Newton solve and its Jacobian; one that does not enters with its compute() force at
+  // x(t), unchanged over the step (explicit within the implicit step).
+
+  /// Adds the term's force [N] at positions x and velocities v to `force` and sets `energy` to
+  /// its potential [J] (Conservative terms; others 0), with everything else (rest lengths,
+  /// schedules, pressures) as the step's compute() left it. Changes no state but the term's own
+  /// diagnostics (which then describe x). The force on node i may depend only on the nodes the
+  /// triangles, bars and implicitCouplings() join to i. Returns false (default): no such evaluation.
+  virtual bool implicitForce(const StepContext& /*ctx*/, const Positions& /*x*/, const Velocities& /*v*/, Forces& /*force*/,
+                             double& /*energy*/) {
+    return false;
+  }
+  /// Adds -d(implicitForce())/dx at x as 3 x 3 blocks K_ij [N/m] through add(i, j, K_ij), for
+  /// terms whose Jacobian is cheaper written out than differenced (bars). Returns false (default):
+  /// the Jacobian takes the term by coloured differences. A term that returns true must not
+  /// depend on velocities.
+  virtual bool implicitStiffness(const StepContext& /*ctx*/, const Positions& /*x*/,
+                                 const std::function<void(int, int, const Mat3&)>& /*add*/) {
+    return false;
+  }
+  /// Node pairs coupled in implicitForce() other than corners of one triangle and ends of one
+  /// bar (cable, restraint, tie): appended to `pairs`. Default: none.
+  virtual void implicitCouplings(std::vector<std::pair<int, int>>& /*pairs*/) const {}
+  /// The Simulator changed its step: dt [s], and whether it is a backward-Euler step (above the
+  /// explicit limit). Default: nothing.
+  virtual void timeStepChanged(double /*dt_s*/, bool /*implicit*/) {}
 };
 
 }  // namespace core

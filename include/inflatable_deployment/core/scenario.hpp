@@ -278,6 +278,18 @@ struct IntegratorParams {
   int relaxation_steps = 0;
   /// Relaxation ends when a kinetic-energy peak is below this x the strain energy [-].
   double relaxation_tolerance = 1e-3;
+  /// Time integration (simulator.hpp, implicit.hpp): "explicit" central differences at the stable
+  /// step; "implicit" backward Euler at implicit_time_step_s throughout; "auto" explicit, switching
+  /// to backward Euler while the motion is quasi-static (kinetic energy below
+  /// implicit_below_kinetic_ratio x the strain energy for implicit_dwell_steps explicit steps) and
+  /// back at once when it exceeds 4 x that ratio.
+  std::string scheme = "explicit";
+  double implicit_time_step_s = 0.0;         ///< backward-Euler step [s]; 0 = 20 x the explicit step
+  double implicit_below_kinetic_ratio = 0.01;  ///< "auto": implicit while E_kin < this x E_strain [-]
+  int implicit_dwell_steps = 200;            ///< "auto": explicit steps below the ratio before switching [-]
+  int implicit_newton_iterations = 8;        ///< Newton iterations per backward-Euler step, at most [-]
+  double implicit_tolerance = 1e-6;          ///< Newton stops at |residual| <= this x |h f| [-]
+  int implicit_jacobian_reuse = 20;          ///< a Jacobian is reused for at most this many steps (chord Newton) [-]
   void validate(const std::string& key) const;
 };
 

@@ -30,12 +30,36 @@
 /// keeps the last finite configuration. No allocation inside step() (except the pause message).
 /// OpenMP threads: IntegratorParams::threads (0 = all cores), set at each step; results are
 /// bit-identical for a given thread count (the built-in terms: for any thread count).
+///
+/// Backward Euler (integrator.scheme "implicit", or "auto" while the motion is quasi-static; the
+/// algebra in implicit.hpp): a step of h = implicit_time_step_s (default 20 x the explicit step).
+/// prepare() and compute() of every term run once at x(t) as in an explicit step (the gas over
+/// [t, t + h], schedules, rest lengths); then Newton on R(dv) = M dv - h (f(x+, v+) - C v+) with
+/// the terms that implement ForceTerm::implicitForce() (membrane, pressure at the step's gauge
+/// pressures, cables, restraints, ties, stiffness damping) evaluated at the iterate and the others
+/// (hinges, gravity, contact, contact damping) at their compute() force of x(t). The contact
+/// penalty is capped at the step's stable stiffness while implicit (ContactTerm::timeStepChanged);
+/// the collision filter runs on the result as after an explicit step. Jacobians are reused
+/// (chord Newton) for up to implicit_jacobian_reuse steps while Newton converges in 3
+/// iterations or fewer. Energy books of a backward-Euler step refer to its end t + h: works are
+/// the applied forces times the step's displacement, and the scheme's numerical damping,
+///   D = 1/2 dv^T M dv - (U(x+) - U(x) + f_c(x+) . (x+ - x))
+/// over the implicit conservative terms (exact for a converged step: E(t + h) = E(t) + W - D), is
+/// booked as dissipated (energy.numerical_dissipated). What stays in the balance error is the
+/// Newton residual and the explicitly treated conservative terms (contact), so it is a check.
+/// "auto" switches to implicit after implicit_dwell_steps explicit steps with
+/// E_kin < implicit_below_kinetic_ratio x E_strain, and back to explicit (x(t - dt) = x - dt v)
+/// as soon as E_kin > 4 x that ratio x E_strain, a Newton iteration fails, or the step's
+/// predictor (x + h v, v) leaves 10 % of the forces unbalanced on two steps running (a load
+/// struck: under backward Euler's damping its kinetic energy stays small; from the second
+/// backward-Euler step on). Not with rigid bodies (ConfigError).
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "inflatable_deployment/core/force_term.hpp"
+#include "inflatable_deployment/core/implicit.hpp"
 #include "inflatable_deployment/core/integrator.hpp"
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/state.hpp"
@@ -74,6 +98,12 @@ class Simulator {
   const StableStepEstimate& stableStep() const { return stable_; }
   const TimeStepChoice& timeStep() const { return choice_; }
   int threads() const { return threads_; }
+  /// The backward-Euler step h [s] (scheme "implicit" or "auto"; 0 for "explicit").
+  double implicitTimeStep() const { return implicit_step_s_; }
+  /// Holds the run explicit whatever the scheme (the session's initial relaxation).
+  void setExplicitOnly(bool on) { explicit_only_ = on; }
+  /// Colours of the Jacobian (0 until the first backward-Euler step).
+  int jacobianColours() const { return system_ ? system_->numColours() : 0; }
 
   int numTerms() const { return static_cast<int>(slots_.size()); }
   const ForceTerm& term(int i) const { return *slots_[i].term; }
@@ -94,10 +124,26 @@ class Simulator {
     Forces force;            ///< [N] 3 x num_nodes
     double energy = 0.0;     ///< [J]
     TermProfile profile;
+    int implicit = -1;       ///< implements implicitForce(): -1 not yet known, 0 no, 1 yes
+    bool stiffness = false;  ///< implements implicitStiffness() (not differenced)
+    double energy_start = 0.0;  ///< compute()'s potential at x(t) of a backward-Euler step [J]
   };
+
+  enum class Scheme { Explicit, Implicit, Auto };
 
   void addSlot(std::unique_ptr<ForceTerm> term);
   bool advance(State& state, double dt);
+  bool advanceImplicit(State& state, double h);
+  /// The mode of this step ("auto": switches, with the terms told); called before each step.
+  void chooseMode(State& state);
+  void setMode(State& state, bool implicit);
+  /// prepare() and compute() of every term at x(t) into the slots; false (paused) on a non-finite result.
+  bool prepareAndCompute(StepContext& ctx);
+  /// The implicit terms at (x, v): each into its slot (slots = true) or the differenced ones (those
+  /// without implicitStiffness()) summed into `sum`.
+  void evaluateImplicit(const StepContext& ctx, const Positions& x, const Velocities& v, bool slots, Forces* sum);
+  /// Pauses with a diagnostic if the kinetic energy is above the blow-up limit.
+  bool kineticGuard(State& state, const EnergyState& e, const Positions& next, double t);
   void pause(State& state, const std::string& reason) const;
 
   std::shared_ptr<const Model> model_;
@@ -114,6 +160,23 @@ class Simulator {
   ChunkedSum sum_;
   TermProfile update_profile_;
   TermProfile filter_profile_;          ///< "collision_filter": filterUpdate() of the terms that filter
+
+  // Backward Euler
+  Scheme scheme_ = Scheme::Explicit;
+  double implicit_step_s_ = 0.0;        ///< h [s]
+  bool implicit_mode_ = false;
+  bool explicit_only_ = false;
+  int quiet_steps_ = 0;                 ///< consecutive explicit steps below the kinetic ratio
+  int implicit_run_ = 0;                ///< backward-Euler steps since the last switch
+  int unbalanced_run_ = 0;              ///< consecutive backward-Euler steps with an unbalanced predictor
+  int jacobian_age_ = 0;                ///< steps since the Jacobian in use was formed
+  bool jacobian_valid_ = false;
+  std::unique_ptr<ImplicitSystem> system_;
+  Velocities v_start_, v_iter_, dv_, ddv_;
+  Positions x_iter_;
+  Forces f_explicit_, f_iter_, residual_;
+  TermProfile jacobian_profile_;        ///< "implicit_jacobian": forming and factorising
+  TermProfile solve_profile_;           ///< "implicit_newton": the Newton iterations' evaluations and solves
 };
 
 }  // namespace core

@@ -27,7 +27,23 @@ struct EnergyState {
   double potential_other = 0.0;  ///< potential of other Conservative terms (gravity, added terms) [J], in the balance
   double external_work_sum = 0.0;  ///< running sum of f.(x(t+dt) - x(t-dt))/2 of External terms (through t + dt/2) [J]
   double damping_work_sum = 0.0;   ///< same for Dissipative terms and the update's mass damping (<= 0) [J]
-  double time_s = 0.0;           ///< time the energies refer to: t of the last step's forces (state.time_s - dt) [s]
+  double time_s = 0.0;           ///< time the energies refer to: t of the last step's forces (state.time_s - dt) [s]; the end of a backward-Euler step (state.time_s)
+  double numerical_dissipated = 0.0;  ///< part of `dissipated` that backward-Euler steps removed (their numerical damping) [J]
+};
+
+/// What the integrator did (integrator.scheme, simulator.hpp).
+struct IntegratorDiagnostics {
+  bool implicit = false;            ///< the last step was a backward-Euler step
+  long long implicit_steps = 0;     ///< backward-Euler steps so far
+  long long explicit_steps = 0;     ///< central-difference steps so far
+  long long switches = 0;           ///< switches between the two ("auto")
+  int newton_iterations = 0;        ///< linear solves of the last backward-Euler step
+  double newton_residual = 0.0;     ///< its final |R| / |h f| [-]
+  double predictor_residual = 0.0;  ///< its |R| at dv = 0 (x + h v, v: the motion carried on), relative as above [-]
+  bool newton_converged = true;     ///< its Newton iteration reached the tolerance
+  long long unconverged_steps = 0;  ///< backward-Euler steps that ended above the tolerance
+  long long jacobians = 0;          ///< Jacobians formed so far
+  double implicit_time_s = 0.0;     ///< simulated time covered by backward-Euler steps [s]
 };
 
 /// Self-contact diagnostics of the last step.
@@ -103,6 +119,7 @@ struct State {
   Eigen::Matrix3Xd rigid_body_angular_momentum;     ///< L(t - dt/2) about the COM, world frame [N m s] 3 x num_bodies
 
   EnergyState energy;
+  IntegratorDiagnostics integrator;
   ContactDiagnostics contact;
   PauseState pause;
 };

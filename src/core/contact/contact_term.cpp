@@ -145,6 +145,23 @@ long long ContactTerm::bufferGrowths() const {
   return growths_ + list_.bufferGrowths() + edge_hash_.numGrowths() + (filter_ ? filter_->bufferGrowths() : 0);
 }
 
+void ContactTerm::timeStepChanged(double dt_s, bool implicit) {
+  implicit_ = implicit;
+  step_s_ = dt_s;
+  if (!(dt_s > 0.0)) return;
+  if (!implicit) {
+    node_stiffness_.setConstant(parameters_.stiffness_n_m);
+    applyTimeStep(dt_s);
+    return;
+  }
+  for (int n = 0; n < num_nodes_; ++n) {
+    const double stable = ContactModel::kStableStiffnessFraction * node_mass_[n] / (dt_s * dt_s);
+    const double wanted = node_pressure_stiffness_.size() == num_nodes_ ? std::max(parameters_.stiffness_n_m, node_pressure_stiffness_[n])
+                                                                        : parameters_.stiffness_n_m;
+    node_stiffness_[n] = node_mass_[n] > 0.0 ? std::min(wanted, stable) : wanted;
+  }
+}
+
 void ContactTerm::applyTimeStep(double dt) {
   if (node_pressure_stiffness_.size() != num_nodes_ || !(dt > 0.0)) return;
   for (int n = 0; n < num_nodes_; ++n) {
@@ -156,7 +173,11 @@ void ContactTerm::applyTimeStep(double dt) {
 double ContactTerm::compute(StepContext& ctx, Forces& force) {
   if (ctx.state.steps == 0) {  // a new run (or a reset): no memory of the last one
     forget();
-    applyTimeStep(ctx.dt_s);
+    if (implicit_) {
+      timeStepChanged(ctx.dt_s, true);
+    } else {
+      applyTimeStep(ctx.dt_s);
+    }
   }
   return evaluate(ctx.state.node_position, force, ctx.state.contact);
 }

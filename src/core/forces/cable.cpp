@@ -65,6 +65,28 @@ double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, do
   return barForces(bars, tension_only, x, nullptr, time_s);
 }
 
+void addBarStiffness(const BarModel& bars, bool tension_only, const Positions& x, const std::vector<double>* rest, double time_s,
+                     const std::function<void(int, int, const Mat3&)>& add) {
+  const double excess_factor =
+      bars.closing_time_s > 0.0 ? std::max(0.0, 1.0 - time_s / bars.closing_time_s) : 0.0;
+  const bool closing = excess_factor > 0.0 && bars.bar_folded_excess.size() == bars.numBars();
+  for (int b = 0; b < bars.numBars(); ++b) {
+    const double r = rest != nullptr ? (*rest)[static_cast<std::size_t>(b)]
+                                     : bars.bar_rest_length(b) + (closing ? excess_factor * bars.bar_folded_excess(b) : 0.0);
+    const int na = bars.bar_node(0, b), nb = bars.bar_node(1, b);
+    const Vec3 d = x.col(nb) - x.col(na);
+    const double l = d.norm();
+    if ((tension_only && l <= r) || !(l > 0.0)) continue;
+    const Vec3 u = d / l;
+    const Mat3 uu = u * u.transpose();
+    const Mat3 k = bars.bar_axial_stiffness(b) * (uu + (1.0 - r / l) * (Mat3::Identity() - uu));
+    add(na, na, k);
+    add(nb, nb, k);
+    add(na, nb, -k);
+    add(nb, na, -k);
+  }
+}
+
 void BarClosingWork::update(const BarModel& bars, bool tension_only, const Positions& x, double time_s, long long steps) {
   const int num = bars.numBars();
   const bool closing = bars.closing_time_s > 0.0 && bars.bar_folded_excess.size() == num;
@@ -191,6 +213,38 @@ double CableTerm::payOutThenReelIn(StepContext& ctx, Forces& force) {
   }
   driven_ = ctx.state.steps > 0 ? driven : 0.0;
   return energy;
+}
+
+bool CableTerm::implicitForce(const StepContext& ctx, const Positions& x, const Velocities& /*v*/, Forces& force, double& energy) {
+  const BarModel& bars = ctx.model.cables;
+  const bool own_rest = bars.take_up_slack || bars.reel_in_at_s > 0.0;
+  if (!own_rest || static_cast<int>(rest_.size()) != bars.numBars()) {
+    energy = computeBarForces(bars, true, x, force, ctx.time_s);
+    return true;
+  }
+  energy = 0.0;
+  for (int b = 0; b < bars.numBars(); ++b) {
+    energy += addBarForce(bars.bar_node(0, b), bars.bar_node(1, b), rest_[static_cast<std::size_t>(b)],
+                          bars.bar_axial_stiffness(b), true, x, &force);
+  }
+  return true;
+}
+
+bool CableTerm::implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) {
+  const BarModel& bars = ctx.model.cables;
+  const bool own_rest = (bars.take_up_slack || bars.reel_in_at_s > 0.0) && static_cast<int>(rest_.size()) == bars.numBars();
+  addBarStiffness(bars, true, x, own_rest ? &rest_ : nullptr, ctx.time_s, add);
+  return true;
+}
+
+bool RestraintTerm::implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) {
+  if (!released_) addBarStiffness(ctx.model.restraints, true, x, nullptr, ctx.time_s, add);
+  return true;
+}
+
+bool RestraintTerm::implicitForce(const StepContext& ctx, const Positions& x, const Velocities& /*v*/, Forces& force, double& energy) {
+  energy = released_ ? 0.0 : computeBarForces(ctx.model.restraints, true, x, force, ctx.time_s);
+  return true;
 }
 
 double RestraintTerm::compute(StepContext& ctx, Forces& force) {

@@ -8,13 +8,23 @@ namespace core {
 StiffnessDampingTerm::StiffnessDampingTerm(const Model& model) { corner_force_.setZero(9, model.numTriangles()); }
 
 double StiffnessDampingTerm::compute(StepContext& ctx, Forces& force) {
-  const Model& model = ctx.model;
+  addForces(ctx.model, ctx.state.node_position, ctx.state.node_velocity, force);
+  return 0.0;
+}
+
+bool StiffnessDampingTerm::implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) {
+  addForces(ctx.model, x, v, force);
+  energy = 0.0;
+  return true;
+}
+
+void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, const Velocities& v, Forces& force) {
   const MembraneModel& mem = model.membrane;
   const double beta = model.scenario.damping.stiffness_proportional_ratio;
   const int num_triangles = model.numTriangles();
   const int* tri = model.assembly.triangles.data();
-  const double* xp = ctx.state.node_position.data();
-  const double* vp = ctx.state.node_velocity.data();
+  const double* xp = x.data();
+  const double* vp = v.data();
 
   // Per triangle: damping tensions beta K_e d(eps)/dt and corner forces
 #pragma omp parallel for schedule(static) if (num_triangles > 256)
@@ -45,7 +55,6 @@ double StiffnessDampingTerm::compute(StepContext& ctx, Forces& force) {
     }
   }
   gatherCornerForces(mem, corner_force_, force);
-  return 0.0;
 }
 
 }  // namespace core

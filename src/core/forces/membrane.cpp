@@ -16,6 +16,11 @@ MembraneTerm::MembraneTerm(const Model& model) {
 
 double MembraneTerm::compute(StepContext& ctx, Forces& force) { return computeForces(ctx.model, ctx.state.node_position, force); }
 
+bool MembraneTerm::implicitForce(const StepContext& ctx, const Positions& x, const Velocities& /*v*/, Forces& force, double& energy) {
+  energy = computeForces(ctx.model, x, force);
+  return true;
+}
+
 double MembraneTerm::computeForces(const Model& model, const Positions& x, Forces& force) {
   const MembraneModel& mem = model.membrane;
   const int num_triangles = model.numTriangles();

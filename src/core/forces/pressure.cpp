@@ -90,6 +90,22 @@ double PressureTerm::compute(StepContext& ctx, Forces& force) {
   return 0.0;
 }
 
+bool PressureTerm::implicitForce(const StepContext& /*ctx*/, const Positions& x, const Velocities& /*v*/, Forces& force, double& energy) {
+  addPressureForces(gas_, x, load_gauge_pa_, force);
+  energy = 0.0;
+  return true;
+}
+
+void PressureTerm::implicitCouplings(std::vector<std::pair<int, int>>& pairs) const {
+  for (const GasCompartment& compartment : gas_.compartments) {
+    for (const SignedCap& cap : compartment.caps) {
+      for (size_t a = 0; a < cap.ring.size(); ++a) {
+        for (size_t b = a + 1; b < cap.ring.size(); ++b) pairs.emplace_back(cap.ring[a], cap.ring[b]);
+      }
+    }
+  }
+}
+
 void PressureTerm::finish(StepContext& ctx) {
   State& state = ctx.state;
   if (!gasStateReady(state)) return;

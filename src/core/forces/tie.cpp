@@ -9,5 +9,15 @@ double TieTerm::compute(StepContext& ctx, Forces& force) {
   return energy;
 }
 
+bool TieTerm::implicitForce(const StepContext& ctx, const Positions& x, const Velocities& /*v*/, Forces& force, double& energy) {
+  energy = computeBarForces(ctx.model.ties, false, x, force, ctx.time_s);
+  return true;
+}
+
+bool TieTerm::implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) {
+  addBarStiffness(ctx.model.ties, false, x, nullptr, ctx.time_s, add);
+  return true;
+}
+
 }  // namespace core
 }  // namespace inflatable_deployment

@@ -112,7 +112,8 @@ RunRecorder::RunRecorder(const Model& model, const std::string& directory) : mod
   nodes_ = openCsv(directory_ + "/nodes.txt", "# time_s node x_m y_m z_m vx_m_s vy_m_s vz_m_s");
   tips_ = openCsv(directory_ + "/tips.csv", "time_s,member,x_m,y_m,z_m");
   energy_ = openCsv(directory_ + "/energy.csv",
-                    "time_s,kinetic_j,strain_j,contact_j,external_work_j,dissipated_j,gas_internal_j,balance_relative_error");
+                    "time_s,kinetic_j,strain_j,contact_j,external_work_j,dissipated_j,gas_internal_j,balance_relative_error,"
+                    "numerical_dissipated_j,implicit");
   contact_ = openCsv(directory_ + "/contact.csv", "time_s,active_contacts,min_gap_m,max_penetration_m,crossings_total,fold_overs_total,collisions_total,zone_nodes_total");
   members_ = openCsv(directory_ + "/members.csv", "time_s,member,measure");
   design_ = measureMembers(model_, model_.assembly.unstressed);
@@ -203,7 +204,8 @@ void RunRecorder::writeHistories(const State& state) {
   const EnergyState& e = state.energy;
   std::ostringstream energy = blockStream();
   energy << t << ',' << e.kinetic << ',' << e.strain << ',' << e.contact << ',' << e.external_work << ',' << e.dissipated
-         << ',' << e.gas_internal << ',' << e.balance_relative_error << '\n';
+         << ',' << e.gas_internal << ',' << e.balance_relative_error << ',' << e.numerical_dissipated << ','
+         << (state.integrator.implicit ? 1 : 0) << '\n';
   writeBlock(energy_, energy);
   std::ostringstream contact = blockStream();
   contact << t << ',' << state.contact.active_contacts << ',' << state.contact.min_gap_m << ','
@@ -262,6 +264,11 @@ void RunRecorder::writeSummary(const State& state, const RunInfo& info) {
   j << "  \"energy\": {\"kinetic_j\": " << jsonNumber(state.energy.kinetic) << ", \"strain_j\": " << jsonNumber(state.energy.strain)
     << ", \"contact_j\": " << jsonNumber(state.energy.contact) << ", \"external_work_j\": " << jsonNumber(state.energy.external_work)
     << ", \"dissipated_j\": " << jsonNumber(state.energy.dissipated) << ", \"gas_internal_j\": " << jsonNumber(state.energy.gas_internal)
+    << ", \"numerical_dissipated_j\": " << jsonNumber(state.energy.numerical_dissipated) << "},\n";
+  const IntegratorDiagnostics& d = state.integrator;
+  j << "  \"integrator\": {\"scheme\": " << jsonString(model_.scenario.integrator.scheme) << ", \"explicit_steps\": " << d.explicit_steps
+    << ", \"implicit_steps\": " << d.implicit_steps << ", \"implicit_time_s\": " << jsonNumber(d.implicit_time_s)
+    << ", \"switches\": " << d.switches << ", \"jacobians\": " << d.jacobians << ", \"unconverged_steps\": " << d.unconverged_steps
     << "},\n";
   j << "  \"max_penetration_m\": " << jsonNumber(state.contact.max_penetration_m) << ",\n";
   j << "  \"min_gap_m\": " << jsonNumber(state.contact.min_gap_m) << ",\n";

@@ -130,6 +130,11 @@ class ContactTerm : public ForceTerm {
   /// (compute() does this at step 0 with the step in use; no-op unless k is derived and a valve
   /// gives a reference pressure).
   void applyTimeStep(double dt);
+  /// A backward-Euler step (implicit) caps every node's stiffness, the E t floor included, at
+  /// kStableStiffnessFraction m / dt^2: the penalty stays explicit within the step, a soft
+  /// constraint of the step in use (LS-DYNA's SOFT = 1 rule), so that it never sets the step.
+  /// Explicit steps restore the rule above.
+  void timeStepChanged(double dt_s, bool implicit) override;
   /// Active contacts of the last evaluation, node-triangle ones in node order, then edge-edge.
   const std::vector<ContactRecord>& activeContacts() const { return active_; }
   /// The remembered node-triangle pairs of the last evaluation, as (node, triangle), ordered by
@@ -181,6 +186,8 @@ class ContactTerm : public ForceTerm {
   Eigen::VectorXd node_mass_;      ///< [kg] (num_nodes)
   Eigen::VectorXd node_stiffness_; ///< penalty stiffness of each node's contacts [N/m] (num_nodes)
   Eigen::VectorXd node_pressure_stiffness_;  ///< 2 p_ref A / h* per node [N/m] (empty if not scaled)
+  bool implicit_ = false;          ///< the step in use is a backward-Euler step (timeStepChanged())
+  double step_s_ = 0.0;            ///< the step in use, once known [s]
   int num_nodes_ = 0;
   NodeNeighbours neighbours_;      ///< tells fold-overs (across one edge) from crossings
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges

@@ -19,6 +19,11 @@ namespace core {
 double computeBarForces(const BarModel& bars, bool tension_only, const Positions& x, Forces& force, double time_s = 1e300);
 /// The elastic energy [J] of the bars at x with the rest lengths of time t [s] (no forces).
 double barEnergy(const BarModel& bars, bool tension_only, const Positions& x, double time_s);
+/// The stiffness -df/dx of the bars at x [N/m], with the rest lengths `rest` (one per bar) or, if
+/// null, those of time t: per bar in tension (or any bilateral bar), K = k (u u^T + (1 - L / l)
+/// (I - u u^T)), u = (x_b - x_a) / l, added as K to (a, a) and (b, b) and -K to (a, b) and (b, a).
+void addBarStiffness(const BarModel& bars, bool tension_only, const Positions& x, const std::vector<double>* rest, double time_s,
+                     const std::function<void(int, int, const Mat3&)>& add);
 
 /// The closing mechanism's work on bars drawn in over closing_time_s: per compute at time t,
 /// -(F_prev + F) / 2 x (r(t) - r(t_prev)) per bar [J], the rest-length change against the mean of
@@ -54,6 +59,9 @@ class CableTerm : public ForceTerm {
   /// Current rest lengths with take-up [m] (empty until the first compute()).
   const std::vector<double>& restLengths() const { return rest_; }
   double drivenWork() const override { return driven_; }
+  /// At the rest lengths of the step's compute() (taken up, paid out, reeled or closing).
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
+  bool implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) override;
 
  private:
   /// BarModel::reel_in_at_s > 0: paid out (rest length max(rest, distance)) before that time,
@@ -80,6 +88,8 @@ class RestraintTerm : public ForceTerm {
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   double drivenWork() const override { return driven_; }
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
+  bool implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) override;
   /// true once the cords have been cut.
   bool released() const { return released_; }
 

@@ -23,6 +23,9 @@ class StiffnessDampingTerm : public ForceTerm {
   const char* name() const override { return "damping"; }
   ForceKind kind() const override { return ForceKind::Dissipative; }
   double compute(StepContext& ctx, Forces& force) override;
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
+  /// Adds the damping forces at positions x and velocities v (3 x num_nodes) to `force`.
+  void addForces(const Model& model, const Positions& x, const Velocities& v, Forces& force);
 
  private:
   Eigen::Matrix<double, 9, Eigen::Dynamic> corner_force_;  ///< [N] 9 x num_triangles

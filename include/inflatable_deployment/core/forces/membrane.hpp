@@ -34,6 +34,7 @@ class MembraneTerm : public ForceTerm {
   const char* name() const override { return "membrane"; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
 
   /// Adds the membrane forces at positions x (3 x num_nodes) to `force`; returns the energy [J].
   double computeForces(const Model& model, const Positions& x, Forces& force);

@@ -57,6 +57,10 @@ class PressureTerm : public ForceTerm {
   void prepare(StepContext& ctx) override;
   double compute(StepContext& ctx, Forces& force) override;
   void finish(StepContext& ctx) override;
+  /// The pressure loads of the step's compute() (gauge pressures frozen over the step) at x.
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
+  /// Every pair of nodes of a cap ring (the cap's centroid spreads each fan triangle's load).
+  void implicitCouplings(std::vector<std::pair<int, int>>& pairs) const override;
 
   const GasModel& gasModel() const { return gas_; }
   const GasStepReport& lastGasStep() const { return last_step_; }

@@ -16,6 +16,8 @@ class TieTerm : public ForceTerm {
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   double drivenWork() const override { return closing_.lastWork(); }
+  bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;
+  bool implicitStiffness(const StepContext& ctx, const Positions& x, const std::function<void(int, int, const Mat3&)>& add) override;
 
  private:
   BarClosingWork closing_;
