@@ -103,6 +103,22 @@ void restart(DeploymentSession& session) {
   for (int i = 0; i < kWarmupSteps; ++i) session.step();
 }
 
+/// The benchmark's iterations, one session step each: steps and wall time [s]; `solves` (if
+/// given) sums the Newton solves of backward-Euler steps. False (the benchmark skipped) on a pause.
+bool timedSteps(benchmark::State& st, DeploymentSession& session, long long& steps, double& wall, long long* solves = nullptr) {
+  const auto start = Clock::now();
+  for (auto _ : st) {
+    if (!session.step()) {
+      st.SkipWithError(("paused: " + session.state().pause.reason).c_str());
+      return false;
+    }
+    ++steps;
+    if (solves != nullptr) *solves += session.state().integrator.newton_iterations;
+  }
+  wall = secondsSince(start);
+  return true;
+}
+
 void BM_AntennaStep(benchmark::State& st) {
   const int refinement = static_cast<int>(st.range(0)), threads = static_cast<int>(st.range(1));
   DeploymentSession* session = nullptr;
@@ -115,15 +131,8 @@ void BM_AntennaStep(benchmark::State& st) {
   restart(*session);
   const std::vector<TermProfile> before = session->profile();
   long long steps = 0;
-  const auto start = Clock::now();
-  for (auto _ : st) {
-    if (!session->step()) {
-      st.SkipWithError(("paused: " + session->state().pause.reason).c_str());
-      return;
-    }
-    ++steps;
-  }
-  const double wall = secondsSince(start);
+  double wall = 0.0;
+  if (!timedSteps(st, *session, steps, wall)) return;
   const double triangles = session->model().numTriangles();
   profileCounters(st, before, session->profile(), static_cast<double>(steps), triangles);
   st.counters["gas_substeps"] = session->state().gas_substeps;
@@ -252,16 +261,8 @@ void BM_AntennaImplicitStep(benchmark::State& st) {
   const std::vector<TermProfile> before = session->profile();
   const IntegratorDiagnostics start_diagnostics = session->state().integrator;
   long long steps = 0, solves = 0;
-  const auto start = Clock::now();
-  for (auto _ : st) {
-    if (!session->step()) {
-      st.SkipWithError(("paused: " + session->state().pause.reason).c_str());
-      return;
-    }
-    ++steps;
-    solves += session->state().integrator.newton_iterations;
-  }
-  const double wall = secondsSince(start);
+  double wall = 0.0;
+  if (!timedSteps(st, *session, steps, wall, &solves)) return;
   const double triangles = session->model().numTriangles();
   const IntegratorDiagnostics& d = session->state().integrator;
   profileCounters(st, before, session->profile(), static_cast<double>(steps), triangles);

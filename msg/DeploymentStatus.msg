@@ -6,13 +6,15 @@ float64 duration           # configured run length [s]
 float64 progress           # sim_time / duration [0, 1]
 float64 real_time_factor   # achieved sim time per wall time over the last second [-]
 uint64 steps
-float64 time_step          # [s]
+float64 time_step          # [s] (the backward-Euler step while implicit_step)
+bool implicit_step         # the last step was a backward-Euler step (integrator.scheme implicit or auto)
 bool paused
 string pause_reason        # diagnostic when paused by the numerical guard
 float64 kinetic_energy     # [J]
 float64 strain_energy      # [J]
 float64 external_work      # work of pressure and other loads [J]
 float64 dissipated_energy  # [J]
+float64 numerical_dissipated_energy  # the part of dissipated_energy backward-Euler steps removed [J]
 float64 energy_balance_error  # relative [-]
 uint32 active_contacts
 float64 min_gap            # [m]

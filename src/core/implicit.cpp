@@ -1,6 +1,7 @@
 #include "inflatable_deployment/core/implicit.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "inflatable_deployment/core/errors.hpp"
 
@@ -165,11 +166,13 @@ bool ImplicitSystem::formAndFactor(const Positions& x, const Velocities& v, cons
       }
     }
   }
+  const auto factor_start = std::chrono::steady_clock::now();
   if (!analysed_) {
     lu_.analyzePattern(matrix_);
     analysed_ = true;
   }
   lu_.factorize(matrix_);
+  factor_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - factor_start).count();
   return lu_.info() == Eigen::Success;
 }
 

@@ -72,6 +72,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   }
   jacobian_profile_.name = "implicit_jacobian";
   solve_profile_.name = "implicit_newton";
+  factor_profile_.name = "implicit_lu";
 
   const int n = m.numNodes();
   force_total_.setZero(3, n);
@@ -124,6 +125,7 @@ std::vector<TermProfile> Simulator::profile() const {
   if (x_unfiltered_.size() > 0) out.push_back(filter_profile_);
   if (scheme_ != Scheme::Explicit) {
     out.push_back(jacobian_profile_);
+    out.push_back(factor_profile_);
     out.push_back(solve_profile_);
   }
   out.push_back(update_profile_);
@@ -136,8 +138,8 @@ void Simulator::resetProfile() {
   update_profile_.calls = 0;
   filter_profile_.seconds = 0;
   filter_profile_.calls = 0;
-  jacobian_profile_.seconds = solve_profile_.seconds = 0;
-  jacobian_profile_.calls = solve_profile_.calls = 0;
+  jacobian_profile_.seconds = solve_profile_.seconds = factor_profile_.seconds = 0;
+  jacobian_profile_.calls = solve_profile_.calls = factor_profile_.calls = 0;
 }
 
 void Simulator::reset(State& state) const {
@@ -468,26 +470,7 @@ bool Simulator::advance(State& state, double dt) {
   e.balance_relative_error = std::abs(lhs - rhs) / scale;
 
   // Guard: blow-up
-  const double blowup = m.scenario.integrator.energy_blowup_factor;
-  if (blowup > 0 && e.kinetic > blowup * (std::abs(e.initial) + std::abs(e.external_work) + 1.0)) {
-    int worst = 0;
-    double worst_speed = -1.0;
-    for (int i = 0; i < n; ++i) {
-      const double speed = (x_next_.col(i) - state.node_position.col(i)).norm();
-      if (speed > worst_speed) worst_speed = speed, worst = i;
-    }
-    const char* worst_term = "none";
-    double worst_force = -1.0;
-    for (const Slot& slot : slots_) {
-      if (slot.force.col(worst).norm() > worst_force) worst_force = slot.force.col(worst).norm(), worst_term = slot.term->name();
-    }
-    std::ostringstream why;
-    why.precision(9);
-    why << "kinetic energy " << e.kinetic << " J exceeds " << blowup << " x (initial + work + 1 J) at t = " << t
-        << " s; fastest node " << worst << ", largest force there from term '" << worst_term << "' (" << worst_force << " N)";
-    pause(state, why.str());
-    return false;
-  }
+  if (!kineticGuard(state, e, x_next_, t)) return false;
 
   // Commit x(t+dt)
   state.energy = e;
@@ -635,7 +618,7 @@ bool Simulator::advanceImplicit(State& state, double h) {
   StepContext ctx{m, state, t, h};
   if (!prepareAndCompute(ctx)) return false;
   const auto update_start = Clock::now();
-  double newton_seconds = 0.0, jacobian_seconds = 0.0;
+  double newton_seconds = 0.0, jacobian_seconds = 0.0, factor_seconds = 0.0;  // jacobian_seconds includes factor_seconds
   const auto no_block = [](int, int, const Mat3&) {};
   if (!system_) {
     // Which terms take part, and how; then the couplings (differenced: triangles and the
@@ -731,6 +714,7 @@ bool Simulator::advanceImplicit(State& state, double h) {
     halvings = 0;
     if ((it == 0 && (!jacobian_valid_ || jacobian_age_ >= params.implicit_jacobian_reuse)) || slow) {
       const auto start = Clock::now();
+      const double factor_before = system_->factorSeconds();
       ddv_.setZero();
       for (const Slot& slot : slots_) {
         if (slot.implicit == 1 && !slot.stiffness) ddv_ += slot.force;  // the differenced terms at the iterate
@@ -746,7 +730,9 @@ bool Simulator::advanceImplicit(State& state, double h) {
       jacobian_age_ = 0;
       ++formed;
       ++state.integrator.jacobians;
+      const double factor = system_->factorSeconds() - factor_before;
       jacobian_seconds += secondsSince(start);
+      factor_seconds += factor;
       if (!jacobian_valid_) {
         pause(state, "backward Euler: the step matrix M + h C - h J is singular at t = " + toText(t) + " s (step " + toText(h) + " s)");
         return false;
@@ -888,8 +874,10 @@ bool Simulator::advanceImplicit(State& state, double h) {
   d.newton_residual = relative;
   d.newton_converged = converged;
   d.implicit_time_s += h;
-  jacobian_profile_.seconds += jacobian_seconds;
+  jacobian_profile_.seconds += jacobian_seconds - factor_seconds;
   ++jacobian_profile_.calls;
+  factor_profile_.seconds += factor_seconds;
+  ++factor_profile_.calls;
   solve_profile_.seconds += newton_seconds;
   ++solve_profile_.calls;
   update_profile_.seconds += secondsSince(update_start) - filter_seconds - newton_seconds - jacobian_seconds;

@@ -210,12 +210,14 @@ void DeploymentNode::publishState(const ros::WallTimerEvent&) {
   status.real_time_factor = snapshot_.real_time_factor;
   status.steps = static_cast<uint64_t>(s.steps);
   status.time_step = s.time_step_s;
+  status.implicit_step = s.integrator.implicit;
   status.paused = snapshot_.user_paused || s.pause.paused || !snapshot_.pause_reason.empty();
   status.pause_reason = snapshot_.user_paused && snapshot_.pause_reason.empty() ? "paused by request" : snapshot_.pause_reason;
   status.kinetic_energy = s.energy.kinetic;
   status.strain_energy = s.energy.strain;
   status.external_work = s.energy.external_work;
   status.dissipated_energy = s.energy.dissipated;
+  status.numerical_dissipated_energy = s.energy.numerical_dissipated;
   status.energy_balance_error = s.energy.balance_relative_error;
   status.active_contacts = static_cast<uint32_t>(s.contact.active_contacts);
   status.min_gap = s.contact.min_gap_m;

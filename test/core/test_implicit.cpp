@@ -17,74 +17,13 @@
 
 #include "config_error_fixtures.hpp"
 #include "membrane_fixtures.hpp"
+#include "simulator_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 
 namespace {
 
 using namespace test_fixtures;
-
-/// Pre-stretched square sheet 0.1 m of n x n cells, boundary fixed at `stretch`.
-Assembly prestretchedSheet(const Scenario& s, int n, double stretch) {
-  Assembly a = sheetAssembly(n, n, 0.1, 0.1, s);
-  a.folded = a.unstressed * stretch;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i)
-      if (i == 0 || j == 0 || i == n || j == n) a.fixed_nodes.push_back(j * (n + 1) + i);
-  return a;
-}
-
-/// A point load (External), from `from_s` on.
-class PointLoad : public ForceTerm {
- public:
-  PointLoad(int node, Vec3 load, double from_s = 0.0) : node_(node), load_(load), from_s_(from_s) {}
-  const char* name() const override { return "point_load"; }
-  ForceKind kind() const override { return ForceKind::External; }
-  double compute(StepContext& ctx, Forces& force) override {
-    if (ctx.time_s >= from_s_) force.col(node_) += load_;
-    return 0.0;
-  }
-
- private:
-  int node_;
-  Vec3 load_;
-  double from_s_;
-};
-
-/// The static deflection under a point load at the centre: Newton on the membrane's discrete
-/// energy with a dense central-difference Jacobian (as in test_simulator.cpp).
-Positions newtonSolution(const Model& model, int centre, double load) {
-  MembraneTerm term(model);
-  std::vector<int> free;
-  for (int i = 0; i < model.numNodes(); ++i)
-    if (!model.node_fixed[i]) free.push_back(i);
-  const int m = 3 * static_cast<int>(free.size());
-  Positions x = model.assembly.folded;
-  auto residual = [&](const Positions& y) {
-    Forces f = Forces::Zero(3, model.numNodes());
-    term.computeForces(model, y, f);
-    f(2, centre) += load;
-    Eigen::VectorXd r(m);
-    for (size_t k = 0; k < free.size(); ++k) r.segment<3>(3 * k) = f.col(free[k]);
-    return r;
-  };
-  x(2, centre) = 1e-3;
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::VectorXd r = residual(x);
-    if (r.norm() < 1e-10 * load) break;
-    Eigen::MatrixXd J(m, m);
-    const double h = 1e-8;
-    for (int c = 0; c < m; ++c) {
-      Positions xp = x, xm = x;
-      xp(c % 3, free[c / 3]) += h;
-      xm(c % 3, free[c / 3]) -= h;
-      J.col(c) = (residual(xp) - residual(xm)) / (2 * h);
-    }
-    const Eigen::VectorXd dx = J.fullPivLu().solve(-r);
-    for (int c = 0; c < m; ++c) x(c % 3, free[c / 3]) += dx(c);
-  }
-  return x;
-}
 
 struct LoadedSheet {
   std::shared_ptr<const Model> model;

@@ -77,6 +77,8 @@ class ImplicitSystem {
   const Eigen::SparseMatrix<double>& matrix() const { return matrix_; }
   /// Force evaluations the Jacobians took so far.
   long long evaluations() const { return evaluations_; }
+  /// Wall time spent in the LU factorisations so far [s].
+  double factorSeconds() const { return factor_seconds_; }
 
  private:
   Eigen::VectorXd mass_, damping_;
@@ -94,6 +96,7 @@ class ImplicitSystem {
   Forces f_trial_;
   Eigen::VectorXd rhs_, sol_;
   long long evaluations_ = 0;
+  double factor_seconds_ = 0.0;
 };
 
 }  // namespace core

@@ -175,7 +175,8 @@ class Simulator {
   Velocities v_start_, v_iter_, dv_, ddv_;
   Positions x_iter_;
   Forces f_explicit_, f_iter_, residual_;
-  TermProfile jacobian_profile_;        ///< "implicit_jacobian": forming and factorising
+  TermProfile jacobian_profile_;        ///< "implicit_jacobian": forming the matrix (the differenced columns)
+  TermProfile factor_profile_;          ///< "implicit_lu": its sparse LU factorisations
   TermProfile solve_profile_;           ///< "implicit_newton": the Newton iterations' evaluations and solves
 };
 
