@@ -329,8 +329,8 @@ BENCHMARK(BM_SheetStep)
 // (b') A quasi-static problem three ways: the bench sheet (1 m, 512 triangles) pre-stretched by
 // 0.5 %, its edges fixed, a 20 N point load at its centre from t = 0, the fundamental mode
 // critically damped; 0.2 s simulated (about 20 periods: at rest) explicit (scheme 0), "auto"
-// (1) and backward Euler throughout (2, h = 20 x the explicit step). Counters: rtf, the centre
-// deflection w_m at the end (the static solution once at rest), the steps taken.
+// (1) and backward Euler throughout (2), at h = h_over_dt x the explicit step. Counters: rtf, the
+// centre deflection w_m at the end (the static solution once at rest), the steps taken.
 
 class CentreLoad : public ForceTerm {
  public:
@@ -363,8 +363,10 @@ void BM_LoadedSheetToRest(benchmark::State& st) {
   const double tension = film.youngs_modulus_pa * 0.5 * (stretch * stretch - 1) / (1 - film.poisson_ratio) * film.thickness_m;
   s.damping.reference_frequency_hz = std::sqrt(tension / (film.density_kg_m3 * film.thickness_m)) * std::sqrt(2.0) / 2.0;
   s.damping.mass_proportional_ratio = 1.0;
-  s.integrator.scheme = kSchemes[scheme];
   s.integrator.threads = 1;
+  const int factor = static_cast<int>(st.range(1));  // h / dt
+  s.integrator.implicit_time_step_s = factor * Simulator(std::make_shared<const Model>(buildModel(s, a))).timeStep().step_s;
+  s.integrator.scheme = kSchemes[scheme];
   auto model = std::make_shared<const Model>(buildModel(s, a));
   const int centre = (n / 2) * (n + 1) + n / 2;
   double wall = 0.0, w = 0.0, simulated = 0.0;
@@ -389,7 +391,17 @@ void BM_LoadedSheetToRest(benchmark::State& st) {
   st.counters["w_m"] = w;
   st.counters["steps"] = static_cast<double>(steps) / static_cast<double>(st.iterations());
 }
-BENCHMARK(BM_LoadedSheetToRest)->DenseRange(0, 2)->ArgNames({"scheme"})->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LoadedSheetToRest)
+    ->Args({0, 1})
+    ->Args({1, 20})
+    ->Args({2, 20})
+    ->Args({1, 100})
+    ->Args({2, 100})
+    ->Args({2, 500})
+    ->ArgNames({"scheme", "h_over_dt"})
+    ->Iterations(3)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------
 // The peer: Bullet soft body on the same antenna mesh
