@@ -278,3 +278,45 @@ TEST(ProximityList, AntennaCreaseAndJointPairsAreLeftOut) {
   EXPECT_GT(across_members, 0);
   EXPECT_GT(crease_listed, 0) << "crease pairs stay listed";
 }
+
+// The collision filter skips listed pairs farther apart at the reference than their nodes have
+// moved (ProximityList::referenceGap()): the gap is a lower bound of the node-triangle distance
+// at the reference (against the distance to 231 points of each triangle, an upper bound of it),
+// and no pair that collides during a step is beyond that rejection.
+TEST(ProximityList, ReferenceGapBoundsTheDistanceAndKeepsEveryCollidingPair) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  std::mt19937 generator(5);
+  int checked = 0, rejected = 0, collisions = 0;
+  for (const double step : {0.004, 0.008}) {
+    ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0, 0.0, 0.03, 0.01);
+    const Positions next = displaced(s.x, step, generator);
+    list.ensure(s.x, &next, 0.0);
+    const Positions& ref = list.reference();
+    auto moved = [&](int n) { return std::sqrt(std::max((s.x.col(n) - ref.col(n)).squaredNorm(), (next.col(n) - ref.col(n)).squaredNorm())); };
+    for (int a = 0; a < s.x.cols(); ++a) {
+      for (int e = list.begin(a); e < list.end(a); ++e) {
+        const int k = list.triangle(e);
+        const int i = s.triangles(0, k), j = s.triangles(1, k), l = s.triangles(2, k);
+        double sampled = 1e300;
+        for (int p = 0; p <= 20; ++p)
+          for (int q = 0; p + q <= 20; ++q) {
+            const Vec3 point = ref.col(i) + (p / 20.0) * (ref.col(j) - ref.col(i)) + (q / 20.0) * (ref.col(l) - ref.col(i));
+            sampled = std::min(sampled, (ref.col(a) - point).norm());
+          }
+        EXPECT_LE(list.referenceGap(e), sampled + 1e-12) << "node " << a << " triangle " << k;
+        ++checked;
+        const double reach = moved(a) + std::max({moved(i), moved(j), moved(l)});
+        const bool skipped = list.referenceGap(e) > reach;
+        rejected += skipped ? 1 : 0;
+        if (nodeCrossesTriangle(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(l), next.col(a), next.col(i), next.col(j), next.col(l), 0.0)) {
+          ++collisions;
+          EXPECT_FALSE(skipped) << "step " << step << ": colliding node " << a << " triangle " << k << " rejected";
+        }
+      }
+    }
+  }
+  std::printf("%d listed pairs checked, %d rejected by the reference gap, %d colliding\n", checked, rejected, collisions);
+  EXPECT_GT(collisions, 0);
+  EXPECT_GT(rejected, 0);
+}

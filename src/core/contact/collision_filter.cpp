@@ -31,6 +31,8 @@ constexpr double kBoxSlack = 1e-12;
 /// unresolvable by impulses (the target beyond the other layer): 393 impulses and 4 impact-zone
 /// nodes on the tube, against 131 and 0 without it.
 constexpr double kMinSeparationM = 1e-12;
+/// Round-off allowance of the reference-gap rejection in detect() [m].
+constexpr double kGapSlackM = 1e-9;
 
 }  // namespace
 
@@ -63,10 +65,25 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
   // Valid for x and the current x_next (impulses may have moved nodes since the last call).
   list.ensure(x, &xn, 0.0);
   const int num_triangles = static_cast<int>(triangles_.cols());
+  // How far each node and each triangle has moved from the list's reference over the step: a
+  // pair farther apart at the reference than both together can have moved cannot touch during
+  // the step (ProximityList::referenceGap()), and is not tested. Measured on the antenna's lens
+  // draw-out: the side test of passesThrough() took 20 % of the run over every listed pair.
+  if (moved_.size() != static_cast<std::size_t>(num_nodes_) || moved_triangle_.size() != static_cast<std::size_t>(num_triangles)) {
+    moved_.resize(static_cast<std::size_t>(num_nodes_));
+    moved_triangle_.resize(static_cast<std::size_t>(num_triangles));
+    ++growths_;
+  }
+  const Positions& ref = list.reference();
+  for (int n = 0; n < num_nodes_; ++n) {
+    moved_[static_cast<std::size_t>(n)] = std::sqrt(std::max((x.col(n) - ref.col(n)).squaredNorm(), (xn.col(n) - ref.col(n)).squaredNorm()));
+  }
   for (int t = 0; t < num_triangles; ++t) {
     const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
     normal_start_.col(t) = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
     normal_end_.col(t) = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
+    moved_triangle_[static_cast<std::size_t>(t)] =
+        std::max({moved_[static_cast<std::size_t>(i)], moved_[static_cast<std::size_t>(j)], moved_[static_cast<std::size_t>(k)]});
   }
   const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
   if (scratch_.size() < threads) {
@@ -86,6 +103,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
         // the penalty (counted by ContactTerm), see collision_filter.hpp.
         if (list.penaltyOnly(e)) continue;
         const int t = list.triangle(e);
+        if (list.referenceGap(e) > moved_[static_cast<std::size_t>(a)] + moved_triangle_[static_cast<std::size_t>(t)] + kGapSlackM) continue;
         if (passesThrough(x, xn, a, t, normal_start_.col(t), normal_end_.col(t))) s.collisions.push_back(makeCollision(x, a, t));
       }
     }

@@ -179,6 +179,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
   if (triangle_.size() < total) {
     triangle_.resize(total + total / 4 + 16);
     kind_.resize(triangle_.size());
+    gap_.resize(triangle_.size());
     ++growths_;
   }
   std::fill(begin_.begin(), begin_.end(), 0);
@@ -190,6 +191,8 @@ void ProximityList::rebuild(const Positions& x, double skin) {
       triangle_[slot] = t;
       const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
       kind_[slot] = neighbours_.acrossOneEdge(a, i, j, k) ? kFoldOverPair : (exclusions_.crease(a, i, j, k) ? kCreasePair : 0);
+      const Vec3 lower = x.col(i).cwiseMin(x.col(j)).cwiseMin(x.col(k)), upper = x.col(i).cwiseMax(x.col(j)).cwiseMax(x.col(k));
+      gap_[slot] = (lower - x.col(a)).cwiseMax(x.col(a) - upper).cwiseMax(0.0).norm();
     }
   }
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) begin_[n + 1] += begin_[n];

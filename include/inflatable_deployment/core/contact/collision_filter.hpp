@@ -36,6 +36,11 @@
 ///    the corrected x_next first) verifies (at most kMaxRounds rounds).
 ///    (Measured on the antenna: a full detection per pass, with pairs colliding step after step,
 ///    took 83 % of the step.)
+/// Step 1 skips the pairs farther apart at the list's reference than their nodes have moved since
+/// (ProximityList::referenceGap()): they cannot touch during the step. Measured over the shipped
+/// antenna schedule, two runs at once: the filter 116 s -> 74 s, the run 275 s -> 223 s, every
+/// output identical. (Skipping the verifying detection when the list still covers the corrected
+/// x_next, which is sound, saved nothing measurable there: 74.6 s against 73.8 s.)
 /// 5. Fallback, rigid impact zones: the nodes of the pairs still colliding are merged into zones
 ///    (union-find, growing with each pass); a zone moves rigidly by the mass-weighted mean of its
 ///    displacements (momentum conserved), or by the displacement of its first infinite-mass node
@@ -129,6 +134,8 @@ class CollisionFilter {
   std::vector<ThreadScratch> scratch_;
   std::vector<Collision> found_;     ///< collisions of the last detection, in node order
   std::vector<char> dirty_;          ///< nodes moved by the last impulses or zone pass
+  std::vector<double> moved_;        ///< per node: max(|x - x_ref|, |x_next - x_ref|) of the detection [m]
+  std::vector<double> moved_triangle_;  ///< per triangle: the largest moved_ of its nodes [m]
   std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
   std::vector<double> zone_mass_;
   std::vector<double> zone_displacement_;  ///< 3 per zone root

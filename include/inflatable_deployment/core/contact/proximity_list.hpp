@@ -127,6 +127,12 @@ class ProximityList {
   int begin(int a) const { return begin_[static_cast<std::size_t>(a)]; }
   int end(int a) const { return begin_[static_cast<std::size_t>(a) + 1]; }
   int triangle(int e) const { return triangle_[static_cast<std::size_t>(e)]; }
+  /// Distance [m] from x_ref(a) to the axis-aligned box of triangle(e) at x_ref (no reach): a
+  /// lower bound of their distance at x_ref. A node and a triangle whose nodes have each moved by
+  /// at most d_a and d_t from x_ref are at least referenceGap(e) - d_a - d_t apart.
+  double referenceGap(int e) const { return gap_[static_cast<std::size_t>(e)]; }
+  /// x_ref [m] 3 x num_nodes (valid after the first ensure()).
+  const Positions& reference() const { return reference_; }
   /// True if entry e is a fold-over pair: its node and triangle lie across one mesh edge
   /// (NodeNeighbours::acrossOneEdge).
   bool foldOver(int e) const { return kind_[static_cast<std::size_t>(e)] == kFoldOverPair; }
@@ -167,6 +173,7 @@ class ProximityList {
   static constexpr char kFoldOverPair = 1;
   static constexpr char kCreasePair = 2;
   std::vector<char> kind_;               ///< per entry: 0, kFoldOverPair or kCreasePair
+  std::vector<double> gap_;              ///< per entry: referenceGap() [m]
   long long rebuilds_ = 0;
   long long growths_ = 0;
 };
