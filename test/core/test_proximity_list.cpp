@@ -320,3 +320,28 @@ TEST(ProximityList, ReferenceGapBoundsTheDistanceAndKeepsEveryCollidingPair) {
   EXPECT_GT(collisions, 0);
   EXPECT_GT(rejected, 0);
 }
+
+// The entries by triangle (the collision filter's candidate passes take a moved triangle's pairs
+// from it): every entry once, under its own triangle, ascending.
+TEST(ProximityList, EntriesByTriangleHoldEveryEntryOnceInOrder) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0, 0.0, 0.03, 0.01);
+  std::mt19937 generator(3);
+  const Positions next = displaced(s.x, 0.004, generator);
+  list.ensure(s.x, &next, 0.0);
+  ASSERT_GT(list.size(), 0);
+  std::vector<int> seen(static_cast<std::size_t>(list.size()), 0);
+  for (int t = 0; t < s.triangles.cols(); ++t) {
+    for (int r = list.triangleBegin(t); r < list.triangleBegin(t + 1); ++r) {
+      const int e = list.entriesOfTriangle()[static_cast<std::size_t>(r)];
+      EXPECT_EQ(list.triangle(e), t);
+      if (r > list.triangleBegin(t)) {
+        EXPECT_LT(list.entriesOfTriangle()[static_cast<std::size_t>(r) - 1], e);
+      }
+      ++seen[static_cast<std::size_t>(e)];
+    }
+  }
+  EXPECT_EQ(list.triangleBegin(static_cast<int>(s.triangles.cols())), list.size());
+  for (int count : seen) EXPECT_EQ(count, 1);
+}

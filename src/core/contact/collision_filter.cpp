@@ -46,6 +46,16 @@ CollisionFilter::CollisionFilter(const Triangles& triangles, const Eigen::Vector
       cell_size_(cell_size_m) {
   normal_start_.resize(3, triangles_.cols());
   normal_end_.resize(3, triangles_.cols());
+  node_triangle_begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
+  for (int t = 0; t < triangles_.cols(); ++t)
+    for (int v = 0; v < 3; ++v) ++node_triangle_begin_[static_cast<std::size_t>(triangles_(v, t)) + 1];
+  for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) node_triangle_begin_[n + 1] += node_triangle_begin_[n];
+  node_triangle_.resize(static_cast<std::size_t>(node_triangle_begin_.back()));
+  {
+    std::vector<int> at(node_triangle_begin_.begin(), node_triangle_begin_.end() - 1);
+    for (int t = 0; t < triangles_.cols(); ++t)
+      for (int v = 0; v < 3; ++v) node_triangle_[static_cast<std::size_t>(at[static_cast<std::size_t>(triangles_(v, t))]++)] = t;
+  }
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
 }
 
@@ -115,21 +125,49 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
 }
 
 void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, const ProximityList& list) {
+  // The pairs with a moved node: the entries of each moved node and those of each triangle with a
+  // moved vertex, each once, tested in entry order (node order, triangles ascending), the order a
+  // scan of the whole list would take. (The scan of the whole list per pass took 10 % of the
+  // antenna's run over its lens hoist and draw-out.)
   found_.clear();
   const std::size_t capacity = found_.capacity();
-  for (int a = 0; a < num_nodes_; ++a) {
-    for (int e = list.begin(a); e < list.end(a); ++e) {
-      if (list.penaltyOnly(e)) continue;
-      const int t = list.triangle(e);
-      const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-      if (!(dirty_[static_cast<std::size_t>(a)] || dirty_[static_cast<std::size_t>(i)] || dirty_[static_cast<std::size_t>(j)] ||
-            dirty_[static_cast<std::size_t>(k)])) {
-        continue;
-      }
-      // x is the detection's (its normals hold); x_next has moved since: its normal afresh.
-      const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
-      if (passesThrough(x, xn, a, t, normal_start_.col(t), n1)) found_.push_back(makeCollision(x, a, t));
+  if (entry_stamp_.size() < static_cast<std::size_t>(list.size())) {
+    entry_stamp_.assign(static_cast<std::size_t>(list.size()) + static_cast<std::size_t>(list.size()) / 4 + 16, 0);
+    stamp_ = 0;
+    ++growths_;
+  }
+  if (++stamp_ == 0) {  // wrapped: start the stamps afresh
+    std::fill(entry_stamp_.begin(), entry_stamp_.end(), 0);
+    stamp_ = 1;
+  }
+  const std::size_t candidates_capacity = candidates_.capacity();
+  candidates_.clear();
+  auto take = [&](int e) {
+    unsigned& s = entry_stamp_[static_cast<std::size_t>(e)];
+    if (s == stamp_) return;
+    s = stamp_;
+    candidates_.push_back(e);
+  };
+  const std::vector<int>& by_triangle = list.entriesOfTriangle();
+  for (int n = 0; n < num_nodes_; ++n) {
+    if (!dirty_[static_cast<std::size_t>(n)]) continue;
+    for (int e = list.begin(n); e < list.end(n); ++e) take(e);
+    for (int q = node_triangle_begin_[static_cast<std::size_t>(n)]; q < node_triangle_begin_[static_cast<std::size_t>(n) + 1]; ++q) {
+      const int t = node_triangle_[static_cast<std::size_t>(q)];
+      for (int r = list.triangleBegin(t); r < list.triangleBegin(t + 1); ++r) take(by_triangle[static_cast<std::size_t>(r)]);
     }
+  }
+  std::sort(candidates_.begin(), candidates_.end());
+  if (candidates_.capacity() != candidates_capacity) ++growths_;
+  int a = 0;
+  for (int e : candidates_) {
+    if (list.penaltyOnly(e)) continue;
+    while (list.end(a) <= e) ++a;  // the entry's node
+    const int t = list.triangle(e);
+    const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+    // x is the detection's (its normals hold); x_next has moved since: its normal afresh.
+    const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
+    if (passesThrough(x, xn, a, t, normal_start_.col(t), n1)) found_.push_back(makeCollision(x, a, t));
   }
   if (found_.capacity() != capacity) ++growths_;
 }

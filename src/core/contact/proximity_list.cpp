@@ -196,6 +196,24 @@ void ProximityList::rebuild(const Positions& x, double skin) {
     }
   }
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) begin_[n + 1] += begin_[n];
+  // The entries by triangle (a counting sort: ascending within each triangle).
+  if (triangle_begin_.size() != static_cast<std::size_t>(num_triangles) + 1) {
+    triangle_begin_.resize(static_cast<std::size_t>(num_triangles) + 1);
+    ++growths_;
+  }
+  if (triangle_entry_.size() < total) {
+    triangle_entry_.resize(triangle_.size());
+    ++growths_;
+  }
+  std::fill(triangle_begin_.begin(), triangle_begin_.end(), 0);
+  for (std::size_t e = 0; e < total; ++e) ++triangle_begin_[static_cast<std::size_t>(triangle_[e]) + 1];
+  for (std::size_t t = 0; t < static_cast<std::size_t>(num_triangles); ++t) triangle_begin_[t + 1] += triangle_begin_[t];
+  for (std::size_t e = 0; e < total; ++e) {
+    int& at = triangle_begin_[static_cast<std::size_t>(triangle_[e])];
+    triangle_entry_[static_cast<std::size_t>(at++)] = static_cast<int>(e);
+  }
+  for (std::size_t t = static_cast<std::size_t>(num_triangles); t > 0; --t) triangle_begin_[t] = triangle_begin_[t - 1];
+  triangle_begin_[0] = 0;
   valid_ = true;
   ++rebuilds_;
 }

@@ -136,6 +136,10 @@ class CollisionFilter {
   std::vector<char> dirty_;          ///< nodes moved by the last impulses or zone pass
   std::vector<double> moved_;        ///< per node: max(|x - x_ref|, |x_next - x_ref|) of the detection [m]
   std::vector<double> moved_triangle_;  ///< per triangle: the largest moved_ of its nodes [m]
+  std::vector<int> node_triangle_begin_, node_triangle_;  ///< CSR: the triangles of each node
+  std::vector<int> candidates_;      ///< testCandidates(): the entries to test, ascending
+  std::vector<unsigned> entry_stamp_;  ///< per list entry: the pass that last took it
+  unsigned stamp_ = 0;
   std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
   std::vector<double> zone_mass_;
   std::vector<double> zone_displacement_;  ///< 3 per zone root

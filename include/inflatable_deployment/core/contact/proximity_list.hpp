@@ -131,6 +131,10 @@ class ProximityList {
   /// lower bound of their distance at x_ref. A node and a triangle whose nodes have each moved by
   /// at most d_a and d_t from x_ref are at least referenceGap(e) - d_a - d_t apart.
   double referenceGap(int e) const { return gap_[static_cast<std::size_t>(e)]; }
+  /// The entries whose triangle is t, ascending: entriesOfTriangle()[triangleBegin(t) ..
+  /// triangleBegin(t + 1)).
+  int triangleBegin(int t) const { return triangle_begin_[static_cast<std::size_t>(t)]; }
+  const std::vector<int>& entriesOfTriangle() const { return triangle_entry_; }
   /// x_ref [m] 3 x num_nodes (valid after the first ensure()).
   const Positions& reference() const { return reference_; }
   /// True if entry e is a fold-over pair: its node and triangle lie across one mesh edge
@@ -174,6 +178,8 @@ class ProximityList {
   static constexpr char kCreasePair = 2;
   std::vector<char> kind_;               ///< per entry: 0, kFoldOverPair or kCreasePair
   std::vector<double> gap_;              ///< per entry: referenceGap() [m]
+  std::vector<int> triangle_begin_;      ///< (num_triangles + 1) CSR of triangle_entry_
+  std::vector<int> triangle_entry_;      ///< entries grouped by triangle, ascending within each
   long long rebuilds_ = 0;
   long long growths_ = 0;
 };
