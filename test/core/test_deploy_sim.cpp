@@ -188,3 +188,33 @@ TEST(DeploySim, BadScenarioExitsNonZeroNamingTheKey) {
   EXPECT_EQ(waitExit(pid3), 2);
   EXPECT_NE(slurp(dir + "3.log").find(garbage), std::string::npos);
 }
+
+TEST(DeploySim, BackwardEulerEndToEnd) {
+  // The antenna in backward-Euler steps from the command line: the summary's integrator block
+  // and energy.csv's columns report them; the validation tube (a rigid tip body) refuses the
+  // scheme with one line naming the key.
+  const std::string dir = tempDir("implicit");
+  const std::string antenna = std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml";
+  const pid_t pid = start({"--scenario", antenna, "--out", dir, "--duration", "0.002", "--set", "integrator.scheme=implicit", "--quiet"},
+                          dir + ".log");
+  ASSERT_EQ(waitExit(pid), 0) << slurp(dir + ".log");
+  const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
+  EXPECT_EQ(summary["status"].as<std::string>(), "finished");
+  const YAML::Node integrator = summary["integrator"];
+  EXPECT_EQ(integrator["scheme"].as<std::string>(), "implicit");
+  EXPECT_GE(integrator["implicit_steps"].as<int>(), 5);  // 0.002 s in steps of 20 x 16.7 us
+  EXPECT_EQ(integrator["explicit_steps"].as<int>(), 0);
+  EXPECT_GE(integrator["jacobians"].as<int>(), 1);
+  EXPECT_GE(summary["energy"]["numerical_dissipated_j"].as<double>(), 0.0);
+  size_t rows = 0;
+  expectCompleteCsv(dir + "/energy.csv", &rows);
+  const std::string energy = slurp(dir + "/energy.csv");
+  EXPECT_NE(energy.find("numerical_dissipated_j,implicit"), std::string::npos);
+  EXPECT_NE(energy.find(",1\n"), std::string::npos) << "a row of a backward-Euler step";
+
+  const pid_t tube = start({"--scenario", kScenario, "--set", "integrator.scheme=auto"}, dir + "_tube.log");
+  EXPECT_EQ(waitExit(tube), 2);
+  const std::string log = slurp(dir + "_tube.log");
+  EXPECT_NE(log.find("integrator.scheme"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+}
