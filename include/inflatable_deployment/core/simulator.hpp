@@ -27,7 +27,8 @@
 ///
 /// Numerical guard: a NaN/Inf in a term's buffer or in the new positions, or a kinetic energy
 /// above energy_blowup_factor x (|initial| + |work| + 1 J), pauses the run (state.pause) and
-/// keeps the last finite configuration. No allocation inside step() (except the pause message).
+/// keeps the last finite configuration. No allocation inside an explicit step() (except the pause
+/// message); a backward-Euler step allocates in the sparse LU's factorisation (Eigen).
 /// OpenMP threads: IntegratorParams::threads (0 = all cores), set at each step; results are
 /// bit-identical for a given thread count (the built-in terms: for any thread count).
 ///
