@@ -32,6 +32,9 @@
 /// OpenMP threads: IntegratorParams::threads (0 = all cores), set at each step; results are
 /// bit-identical for a given thread count (the built-in terms: for any thread count).
 ///
+/// Sources: simulator.cpp (terms, the explicit step, the books both steps share) and
+/// simulator_implicit.cpp (the backward-Euler step and the "auto" switch).
+///
 /// Backward Euler (integrator.scheme "implicit", or "auto" while the motion is quasi-static; the
 /// algebra in implicit.hpp): a step of h = implicit_time_step_s (default 20 x the explicit step).
 /// prepare() and compute() of every term run once at x(t) as in an explicit step (the gas over
@@ -138,8 +141,16 @@ class Simulator {
   /// The mode of this step ("auto": switches, with the terms told); called before each step.
   void chooseMode(State& state);
   void setMode(State& state, bool implicit);
-  /// prepare() and compute() of every term at x(t) into the slots; false (paused) on a non-finite result.
-  bool prepareAndCompute(StepContext& ctx);
+  /// prepare() and compute() of every term at x(t), each into its slot (profiled).
+  void computeTerms(StepContext& ctx);
+  /// The pause diagnostic for the first slot with a non-finite force or energy ("" if none).
+  std::string nonFiniteTermReason(double t) const;
+  /// energy.balance_relative_error from the other fields (the balance of state.hpp).
+  static void setBalanceError(EnergyState& e);
+  /// Commits x(t + dt) from x_next_ (swapped in), its energies, the total force, t + dt, the step.
+  void commitStep(State& state, const EnergyState& e, const Forces& force, double t, double dt);
+  /// finish() of every term after a committed step from t over dt (profiled).
+  void finishTerms(State& state, double t, double dt);
   /// The implicit terms at (x, v): each into its slot (slots = true) or the differenced ones (those
   /// without implicitStiffness()) summed into `sum`.
   void evaluateImplicit(const StepContext& ctx, const Positions& x, const Velocities& v, bool slots, Forces* sum);
