@@ -5,6 +5,8 @@
 /// glob builds only test_*.cpp as tests).
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "inflatable_deployment/core/force_term.hpp"
@@ -17,14 +19,32 @@ namespace inflatable_deployment {
 namespace core {
 namespace test_fixtures {
 
-/// Pre-stretched square sheet 0.1 m of n x n cells, boundary fixed at `stretch`.
-inline Assembly prestretchedSheet(const Scenario& s, int n, double stretch) {
+/// Pre-stretched square sheet 0.1 m of n x n cells, boundary fixed at `stretch`, the interior
+/// bumped out of plane by bump_m sin(pi x / L) sin(pi y / L) [m] (flat by default).
+inline Assembly prestretchedSheet(const Scenario& s, int n, double stretch, double bump_m = 0.0) {
   Assembly a = sheetAssembly(n, n, 0.1, 0.1, s);
   a.folded = a.unstressed * stretch;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i)
-      if (i == 0 || j == 0 || i == n || j == n) a.fixed_nodes.push_back(j * (n + 1) + i);
+    for (int i = 0; i <= n; ++i) {
+      const int k = j * (n + 1) + i;
+      if (i == 0 || j == 0 || i == n || j == n) {
+        a.fixed_nodes.push_back(k);
+      } else {
+        a.folded(2, k) = bump_m * std::sin(kPi * i / n) * std::sin(kPi * j / n);
+      }
+    }
   return a;
+}
+
+/// A rigid column (radius 5 mm, height 30 mm) of mass_kg [kg] carried by `nodes`.
+inline RigidBodyAttachment columnBody(const std::string& name, const IndexList& nodes, double mass_kg) {
+  RigidBodyAttachment body;
+  body.name = name;
+  body.nodes = nodes;
+  body.mass_kg = mass_kg;
+  body.radius_m = 0.005;
+  body.height_m = 0.03;
+  return body;
 }
 
 /// A point load (External) on one node, from `from_s` on.

@@ -25,6 +25,11 @@ namespace {
 
 using namespace test_fixtures;
 
+/// The explicit step [s] the Simulator chooses for scenario s on assembly a.
+double explicitStep(const Scenario& s, const Assembly& a) {
+  return Simulator(std::make_shared<const Model>(buildModel(s, a))).timeStep().step_s;
+}
+
 struct LoadedSheet {
   std::shared_ptr<const Model> model;
   int centre = 0;
@@ -46,11 +51,7 @@ LoadedSheet loadedSheet(const std::string& scheme, double implicit_step_factor =
   s.integrator.scheme = scheme;
   LoadedSheet out;
   out.centre = (n / 2) * (n + 1) + n / 2;
-  auto explicit_model = buildModel(s, a);
-  if (implicit_step_factor > 0.0) {
-    Simulator probe(std::make_shared<const Model>(explicit_model));
-    s.integrator.implicit_time_step_s = implicit_step_factor * probe.timeStep().step_s;
-  }
+  if (implicit_step_factor > 0.0) s.integrator.implicit_time_step_s = implicit_step_factor * explicitStep(s, a);
   out.model = std::make_shared<const Model>(buildModel(s, a));
   return out;
 }
@@ -206,17 +207,10 @@ TEST(Implicit, NumericalDampingIsBookedExactly) {
   Scenario s = filmScenario();
   s.membrane.wrinkling = false;  // a smooth force law
   const int n = 8;
-  Assembly a = prestretchedSheet(s, n, 1.005);
-  for (int i = 0; i < a.folded.cols(); ++i) {
-    const Vec3 X = a.unstressed.col(i);
-    a.folded(2, i) = 1e-3 * std::sin(kPi * X.x() / 0.1) * std::sin(kPi * X.y() / 0.1);
-  }
+  const Assembly a = prestretchedSheet(s, n, 1.005, 1e-3);
   s.integrator.scheme = "implicit";
   s.integrator.implicit_tolerance = 1e-9;
-  {
-    Simulator probe(std::make_shared<const Model>(buildModel(s, a)));
-    s.integrator.implicit_time_step_s = 10.0 * probe.timeStep().step_s;
-  }
+  s.integrator.implicit_time_step_s = 10.0 * explicitStep(s, a);
   auto model = std::make_shared<const Model>(buildModel(s, a));
   Simulator sim(model);
   State state;
@@ -299,13 +293,7 @@ TEST(Implicit, BadKeysAndRigidBodiesAreRefused) {
   EXPECT_NO_THROW(s.integrator.validate("integrator"));
   // a rigid body: backward Euler does not integrate it
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
-  RigidBodyAttachment body;
-  body.name = "tip_column";
-  body.nodes = {18, 19, 24, 23};
-  body.mass_kg = 1e-4;
-  body.radius_m = 0.005;
-  body.height_m = 0.03;
-  a.rigid_bodies.push_back(body);
+  a.rigid_bodies.push_back(columnBody("tip_column", {18, 19, 24, 23}, 1e-4));
   auto model = std::make_shared<const Model>(buildModel(s, a));
   EXPECT_EQ(configErrorKey([&] { Simulator sim(model); }), "integrator.scheme");
 }

@@ -13,6 +13,7 @@
 #include "inflatable_deployment/core/simulator.hpp"
 
 #include "membrane_fixtures.hpp"
+#include "simulator_fixtures.hpp"
 
 using namespace inflatable_deployment::core;
 
@@ -20,22 +21,6 @@ namespace {
 
 using namespace test_fixtures;
 
-
-/// Pre-stretched square sheet: boundary fixed at stretch `stretch`, interior bumped out of plane.
-Assembly prestretchedSheet(const Scenario& s, int n, double stretch, double bump_m) {
-  Assembly a = sheetAssembly(n, n, 0.1, 0.1, s);
-  a.folded = a.unstressed * stretch;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const int k = j * (n + 1) + i;
-      if (i == 0 || j == 0 || i == n || j == n) {
-        a.fixed_nodes.push_back(k);
-      } else {
-        a.folded(2, k) = bump_m * std::sin(kPi * i / n) * std::sin(kPi * j / n);
-      }
-    }
-  return a;
-}
 
 double flatEnergy(const Scenario& s, const Assembly& a, double stretch) {
   const Model model = buildModel(s, a);

@@ -523,12 +523,7 @@ TEST(Simulator, RigidBodyClusterConservesMomentumAndStaysRigid) {
 
   Assembly a = sheetAssembly(4, 4, 0.1, 0.1, s);
   // body on the corner cell (nodes 18, 19, 24, 23 in CCW order)
-  RigidBodyAttachment body;
-  body.name = "tip_column";
-  body.nodes = {18, 19, 24, 23};
-  body.mass_kg = 0.0757 * 1e-3;  // a light column for this small sheet
-  body.radius_m = 0.005;
-  body.height_m = 0.03;
+  const RigidBodyAttachment body = columnBody("tip_column", {18, 19, 24, 23}, 0.0757 * 1e-3);  // a light column for this small sheet
   a.rigid_bodies.push_back(body);
   // stretched and bent initial configuration, free flight
   for (int i = 0; i < a.folded.cols(); ++i) {
@@ -568,13 +563,7 @@ TEST(Simulator, GravityAcceleratesTheWholeModelIncludingTheBody) {
   Scenario s = filmScenario();
   s.gravity.enabled = true;
   Assembly a = sheetAssembly(3, 3, 0.1, 0.1, s);
-  RigidBodyAttachment body;
-  body.name = "column";
-  body.nodes = {0, 1, 5, 4};
-  body.mass_kg = 1e-3;
-  body.radius_m = 0.005;
-  body.height_m = 0.03;
-  a.rigid_bodies.push_back(body);
+  a.rigid_bodies.push_back(columnBody("column", {0, 1, 5, 4}, 1e-3));
   auto model = std::make_shared<const Model>(buildModel(s, a));
   Simulator sim(model);
   State state;
