@@ -247,65 +247,72 @@ bool Simulator::advanceImplicit(State& state, double h) {
     const double* fp = f.data();
     return sum_(num, [&](int k) { return fp[k] * (xu[k] - xs[k]); });
   };
-  double kinetic = 0.0, dv_m_dv = 0.0, mass_damping = 0.0;
+  auto kineticOf = [&](const Velocities& v) {  // of the free nodes [J]
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (!fixed[i]) sum += 0.5 * mass[i] * v.col(i).squaredNorm();
+    }
+    return sum;
+  };
+  auto implicitPotential = [&] {  // of the implicit conservative terms, as last evaluated [J]
+    double sum = 0.0;
+    for (const Slot& slot : slots_) {
+      if (slot.implicit == 1 && slot.term->kind() == ForceKind::Conservative) sum += slot.energy;
+    }
+    return sum;
+  };
+  double kinetic = kineticOf(v_iter_), dv_m_dv = 0.0, mass_damping = 0.0;
   for (int i = 0; i < n; ++i) {
     if (fixed[i]) continue;
-    kinetic += 0.5 * mass[i] * v_iter_.col(i).squaredNorm();
     dv_m_dv += mass[i] * dv_.col(i).squaredNorm();
     mass_damping -= damping[i] * v_iter_.col(i).dot(x_iter_.col(i) - x0.col(i));
   }
-  double strain = 0.0, contact = 0.0, other = 0.0, u_end = 0.0, u_start = 0.0, f_dx = 0.0;
+  double u_start = 0.0, f_dx = 0.0;
   for (const Slot& slot : slots_) {
     const ForceKind kind = slot.term->kind();
     if (kind == ForceKind::Conservative) {
       e.external_work_sum += slot.term->drivenWork();
       if (slot.implicit == 1) {
-        u_end += slot.energy;
         u_start += slot.energy_start;
         f_dx += work(slot.force);
       }
-      (slot.book == 0 ? strain : slot.book == 1 ? contact : other) += slot.energy;
       continue;
     }
     (kind == ForceKind::External ? e.external_work_sum : e.damping_work_sum) += work(slot.force);
   }
+  const double u_end = implicitPotential();
   const double numerical = 0.5 * dv_m_dv - (u_end - u_start + f_dx);
   e.damping_work_sum += mass_damping - numerical;
   e.numerical_dissipated += numerical;
 
   // Collision filter, booked as the change of kinetic and implicit potential energy it made
   x_next_ = x_iter_;
-  double filter_seconds = 0.0;
+  double filter_seconds = 0.0, u_now = u_end;
   for (Slot& slot : slots_) {
     if (!slot.term->filtersUpdate()) continue;
     const auto start = Clock::now();
-    x_unfiltered_ = x_next_;
     const bool changed = slot.term->filterUpdate(ctx, x_next_);
     filter_seconds += secondsSince(start);
     if (!changed) continue;
+    // The implicit terms at the filtered positions (their potentials booked below)
     v_iter_ = (x_next_ - x0) / h;
-    double kinetic_filtered = 0.0;
-    for (int i = 0; i < n; ++i) {
-      if (!fixed[i]) kinetic_filtered += 0.5 * mass[i] * v_iter_.col(i).squaredNorm();
-    }
+    const double kinetic_filtered = kineticOf(v_iter_);
     evaluateImplicit(ctx, x_next_, v_iter_, true, nullptr);
-    // The potentials: the implicit terms' at the filtered positions, the others' at x(t)
-    double u_filtered = 0.0;
-    strain = 0.0, contact = 0.0, other = 0.0;
-    for (const Slot& s : slots_) {
-      if (s.term->kind() != ForceKind::Conservative) continue;
-      if (s.implicit == 1) u_filtered += s.energy;
-      (s.book == 0 ? strain : s.book == 1 ? contact : other) += s.energy;
-    }
-    e.damping_work_sum += (kinetic_filtered + u_filtered) - (kinetic + u_end);
+    const double u_filtered = implicitPotential();
+    e.damping_work_sum += (kinetic_filtered + u_filtered) - (kinetic + u_now);
     kinetic = kinetic_filtered;
-    u_end = u_filtered;
+    u_now = u_filtered;
   }
   if (x_unfiltered_.size() > 0) {
     filter_profile_.seconds += filter_seconds;
     ++filter_profile_.calls;
   }
 
+  // Potentials: the implicit terms' at the end of the step, the others' at x(t)
+  double strain = 0.0, contact = 0.0, other = 0.0;
+  for (const Slot& slot : slots_) {
+    if (slot.term->kind() == ForceKind::Conservative) (slot.book == 0 ? strain : slot.book == 1 ? contact : other) += slot.energy;
+  }
   e.kinetic = kinetic;
   e.strain = strain;
   e.contact = contact;
@@ -314,10 +321,7 @@ bool Simulator::advanceImplicit(State& state, double h) {
   e.dissipated = -e.damping_work_sum;
   e.time_s = t + h;
   if (state.steps == 0) {  // the initial energy: the start of the step
-    double start_kinetic = 0.0;
-    for (int i = 0; i < n; ++i) {
-      if (!fixed[i]) start_kinetic += 0.5 * mass[i] * v_start_.col(i).squaredNorm();
-    }
+    const double start_kinetic = kineticOf(v_start_);
     double start_potential = 0.0;
     for (const Slot& slot : slots_) {
       if (slot.term->kind() == ForceKind::Conservative) start_potential += slot.energy_start;
