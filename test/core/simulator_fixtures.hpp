@@ -36,6 +36,17 @@ inline Assembly prestretchedSheet(const Scenario& s, int n, double stretch, doub
   return a;
 }
 
+/// Damping of the sheet of prestretchedSheet(s, n, stretch): the fundamental out-of-plane mode,
+/// f = c_t sqrt(2) / (2 L) with c_t the pre-stress's membrane wave speed, critically damped by mass
+/// damping, and a little stiffness damping (2e-8 s).
+inline void dampFundamentalMode(Scenario& s, double stretch) {
+  const double tension = kE * 0.5 * (stretch * stretch - 1) / (1 - kNu) * kT;
+  const double c_t = std::sqrt(tension / (kRho * kT));
+  s.damping.reference_frequency_hz = c_t * std::sqrt(2.0) / (2 * 0.1);
+  s.damping.mass_proportional_ratio = 1.0;
+  s.damping.stiffness_proportional_ratio = 2e-8;
+}
+
 /// A rigid column (radius 5 mm, height 30 mm) of mass_kg [kg] carried by `nodes`.
 inline RigidBodyAttachment columnBody(const std::string& name, const IndexList& nodes, double mass_kg) {
   RigidBodyAttachment body;

@@ -43,11 +43,7 @@ LoadedSheet loadedSheet(const std::string& scheme, double implicit_step_factor =
   const int n = 8;
   const double stretch = 1.005;
   const Assembly a = prestretchedSheet(s, n, stretch);
-  const double tension = kE * 0.5 * (stretch * stretch - 1) / (1 - kNu) * kT;
-  const double c_t = std::sqrt(tension / (kRho * kT));
-  s.damping.reference_frequency_hz = c_t * std::sqrt(2.0) / (2 * 0.1);
-  s.damping.mass_proportional_ratio = 1.0;
-  s.damping.stiffness_proportional_ratio = 2e-8;
+  dampFundamentalMode(s, stretch);
   s.integrator.scheme = scheme;
   LoadedSheet out;
   out.centre = (n / 2) * (n + 1) + n / 2;

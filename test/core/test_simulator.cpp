@@ -99,12 +99,7 @@ TEST(Simulator, PointLoadOnPrestressedMembraneConvergesToTheNewtonSolution) {
   const int n = 8, centre = (n / 2) * (n + 1) + n / 2;
   const double stretch = 1.005, load = 20.0;
   const Assembly a = prestretchedSheet(s, n, stretch);
-  // critical damping of the fundamental out-of-plane mode, f = c_t sqrt(2) / (2 L)
-  const double tension = kE * 0.5 * (stretch * stretch - 1) / (1 - kNu) * kT;
-  const double c_t = std::sqrt(tension / (kRho * kT));
-  s.damping.reference_frequency_hz = c_t * std::sqrt(2.0) / (2 * 0.1);
-  s.damping.mass_proportional_ratio = 1.0;
-  s.damping.stiffness_proportional_ratio = 2e-8;
+  dampFundamentalMode(s, stretch);  // critically damped fundamental mode
   auto model = std::make_shared<const Model>(buildModel(s, a));
 
   // Reference: Newton on the same discrete energy, Jacobian by central differences of the forces
