@@ -13,6 +13,7 @@
 #include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/forces/rigid_body.hpp"
 #include "inflatable_deployment/core/forces/tie.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 #include "step_clock.hpp"
 
 namespace inflatable_deployment {
@@ -256,13 +257,12 @@ bool Simulator::advance(State& state, double dt) {
   long long bad_forces = 0;
   {
     double* total = force_total_.data();
-#pragma omp parallel for schedule(static) reduction(+ : bad_forces) if (n > 256)
-    for (int i = 0; i < 3 * n; ++i) {
+    bad_forces = parallelCount(3 * n, n > 256, [&](int i) {
       double f = 0.0;
       for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
       total[i] = f;
-      if (!std::isfinite(f)) ++bad_forces;
-    }
+      return std::isfinite(f) ? 0 : 1;
+    });
   }
 
   // Guard: NaN / Inf in a buffer
@@ -283,20 +283,21 @@ bool Simulator::advance(State& state, double dt) {
   const char* fixed = m.node_fixed.data();
   const int* body_of = m.node_rigid_body.data();
   const double dt2 = dt * dt;
-  long long bad_updates = 0;  // non-finite free-node positions (counted here, guarded below)
-#pragma omp parallel for schedule(static) reduction(+ : bad_updates) if (n > 256)
-  for (int i = 0; i < n; ++i) {
+  // non-finite free-node positions (counted here, guarded below)
+  const long long bad_updates = parallelCount(n, n > 256, [&](int i) {
     if (fixed[i]) {
       for (int j = 0; j < 3; ++j) xn[3 * i + j] = x[3 * i + j];
-      continue;
+      return 0;
     }
     const double a = mass[i] / dt2, b = damping[i] / (2.0 * dt);
+    int bad = 0;
     for (int j = 0; j < 3; ++j) {
       const int k = 3 * i + j;
       xn[k] = (total[k] + 2.0 * a * x[k] - (a - b) * xp[k]) / (a + b);
-      if (!std::isfinite(xn[k])) ++bad_updates;
+      if (!std::isfinite(xn[k])) ++bad;
     }
-  }
+    return bad;
+  });
 
   // Rigid bodies set their attached nodes
   double body_kinetic = 0.0, body_damping_work = 0.0, body_damping_half = 0.0, body_potential = 0.0;

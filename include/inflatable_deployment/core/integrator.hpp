@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -57,13 +58,12 @@ class ChunkedSum {
     const int chunks = (n + kChunk - 1) / kChunk;
     if (static_cast<int>(partial_.size()) < chunks) partial_.resize(static_cast<size_t>(chunks));
     double* partial = partial_.data();
-#pragma omp parallel for schedule(static) if (chunks > 1)
-    for (int c = 0; c < chunks; ++c) {
+    parallelFor(chunks, chunks > 1, [&](int c) {
       const int end = std::min(n, (c + 1) * kChunk);
       double s = 0.0;
       for (int i = c * kChunk; i < end; ++i) s += f(i);
       partial[c] = s;
-    }
+    });
     double total = 0.0;
     for (int c = 0; c < chunks; ++c) total += partial[c];
     return total;
@@ -75,8 +75,7 @@ class ChunkedSum {
     const int chunks = (n + kChunk - 1) / kChunk;
     if (static_cast<int>(partial_.size()) < 2 * chunks) partial_.resize(static_cast<size_t>(2 * chunks));
     double* partial = partial_.data();
-#pragma omp parallel for schedule(static) if (chunks > 1)
-    for (int c = 0; c < chunks; ++c) {
+    parallelFor(chunks, chunks > 1, [&](int c) {
       const int end = std::min(n, (c + 1) * kChunk);
       double s0 = 0.0, s1 = 0.0;
       for (int i = c * kChunk; i < end; ++i) {
@@ -87,7 +86,7 @@ class ChunkedSum {
       }
       partial[2 * c] = s0;
       partial[2 * c + 1] = s1;
-    }
+    });
     std::pair<double, double> total(0.0, 0.0);
     for (int c = 0; c < chunks; ++c) {
       total.first += partial[2 * c];

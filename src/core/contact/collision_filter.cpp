@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -103,8 +104,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
   for (ThreadScratch& s : scratch_) s.collisions.clear();
   // One contiguous node range per thread: the lists concatenated in thread order are in node
   // order, for any thread count.
-#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
-  {
+  parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
@@ -117,7 +117,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
         if (passesThrough(x, xn, a, t, normal_start_.col(t), normal_end_.col(t))) s.collisions.push_back(makeCollision(x, a, t));
       }
     }
-  }
+  });
   found_.clear();
   const std::size_t capacity = found_.capacity();
   for (const ThreadScratch& s : scratch_) found_.insert(found_.end(), s.collisions.begin(), s.collisions.end());

@@ -10,6 +10,7 @@
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
 #include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -185,8 +186,7 @@ double ContactTerm::compute(StepContext& ctx, Forces& force) {
 void ContactTerm::updateBoxes(const Positions& x) {
   const int num_triangles = static_cast<int>(triangles_.cols());
   const double band = parameters_.memory_band_m;
-#pragma omp parallel for schedule(static) if (num_triangles >= kParallelThreshold)
-  for (int t = 0; t < num_triangles; ++t) {
+  parallelFor(num_triangles, num_triangles >= kParallelThreshold, [&](int t) {
     const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
     Vec3 lower, upper;
     footprintBox(a, b, c, band, kMemoryFootprintTolerance, lower, upper);
@@ -195,7 +195,7 @@ void ContactTerm::updateBoxes(const Positions& x) {
     // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
     const Vec3 area_normal = (b - a).cross(c - a);
     triangle_normal_.col(t) = area_normal / area_normal.norm();
-  }
+  });
   // The fastest node's last step sets the skin if the list must be rebuilt.
   double step = 0.0;
   if (have_previous_) {
@@ -219,8 +219,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
   }
   // One contiguous node range per thread (static schedule), so the thread lists concatenated
   // in thread order are in node order.
-#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
-  {
+  parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
@@ -338,23 +337,21 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
         ++s.crossing_nodes;
       }
     }
-  }
+  });
 }
 
 void ContactTerm::edgeEdgePass(const Positions& x) {
   const int num_edges = static_cast<int>(edges_.cols());
   const double thickness = parameters_.thickness_m;
   const Vec3 inflate = Vec3::Constant(thickness);
-#pragma omp parallel for schedule(static) if (num_edges >= kParallelThreshold)
-  for (int e = 0; e < num_edges; ++e) {
+  parallelFor(num_edges, num_edges >= kParallelThreshold, [&](int e) {
     const Vec3 a = x.col(edges_(0, e)), b = x.col(edges_(1, e));
     edge_box_lower_.col(e) = a.cwiseMin(b) - inflate;
     edge_box_upper_.col(e) = a.cwiseMax(b) + inflate;
-  }
+  });
   edge_hash_.build(edge_box_lower_, edge_box_upper_, num_edges);
   for (ThreadScratch& s : edge_scratch_) s.records.clear();
-#pragma omp parallel if (num_edges >= kParallelThreshold)
-  {
+  parallelRegion(num_edges >= kParallelThreshold, [&] {
     ThreadScratch& s = edge_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int e = 0; e < num_edges; ++e) {
@@ -401,7 +398,7 @@ void ContactTerm::edgeEdgePass(const Positions& x) {
               s.records.push_back(r);
             });
     }
-  }
+  });
 }
 
 void ContactTerm::rebuildMemory() {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -158,8 +159,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
   }
   // One contiguous node range per thread: concatenated in thread order, the lists are in node
   // order (and the hash gives each cell's boxes in increasing order), for any thread count.
-#pragma omp parallel if (num_nodes_ >= kParallelThreshold)
-  {
+  parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
@@ -173,7 +173,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
         s.triangle.push_back(t);
       });
     }
-  }
+  });
   std::size_t total = 0;
   for (const ThreadScratch& s : scratch_) total += s.node.size();
   if (triangle_.size() < total) {

@@ -1,6 +1,7 @@
 #include "inflatable_deployment/core/forces/damping.hpp"
 
 #include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -27,8 +28,7 @@ void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, con
   const double* vp = v.data();
 
   // Per triangle: damping tensions beta K_e d(eps)/dt and corner forces
-#pragma omp parallel for schedule(static) if (num_triangles > 256)
-  for (int t = 0; t < num_triangles; ++t) {
+  parallelFor(num_triangles, num_triangles > 256, [&](int t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     const double* L2 = mem.edge_rest_length_sq.data() + 3 * t;
     double d[3][3], rate[3];
@@ -53,7 +53,7 @@ void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, con
         f[3 * b + j] -= s * d[k][j];
       }
     }
-  }
+  });
   gatherCornerForces(mem, corner_force_, force);
 }
 

@@ -1,5 +1,7 @@
 #include "inflatable_deployment/core/forces/gravity.hpp"
 
+#include "inflatable_deployment/core/parallel.hpp"
+
 namespace inflatable_deployment {
 namespace core {
 
@@ -14,13 +16,12 @@ double GravityTerm::compute(StepContext& ctx, Forces& force) {
   double* f = force.data();
   const int n = model.numNodes();
   // forces
-#pragma omp parallel for schedule(static) if (n > 256)
-  for (int i = 0; i < n; ++i) {
+  parallelFor(n, n > 256, [&](int i) {
     const double mi = fixed[i] ? 0.0 : m[i] - mp[i];
     f[3 * i] += mi * g[0];
     f[3 * i + 1] += mi * g[1];
     f[3 * i + 2] += mi * g[2];
-  }
+  });
   // potential
   return sum_(n, [&](int i) {
     const double mi = fixed[i] ? 0.0 : m[i] - mp[i];

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "inflatable_deployment/core/parallel.hpp"
+
 namespace inflatable_deployment {
 namespace core {
 
@@ -30,8 +32,7 @@ double MembraneTerm::computeForces(const Model& model, const Positions& x, Force
   const double residual = mem.slack_residual_factor;
 
   // Pass 1: per-triangle tensions and corner forces
-#pragma omp parallel for schedule(static) if (num_triangles > 256)
-  for (int t = 0; t < num_triangles; ++t) {
+  parallelFor(num_triangles, num_triangles > 256, [&](int t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     double d[3][3];  // edge vectors d_k = x_{k+1} - x_k
     double eps[3];   // Green edge strains
@@ -103,7 +104,7 @@ double MembraneTerm::computeForces(const Model& model, const Positions& x, Force
     triangle_stress_(2, t) = S[2];
     triangle_energy_(t) = energy;
     triangle_state_[t] = state;
-  }
+  });
 
   // Pass 2: per-node gather, fixed order
   gatherCornerForces(mem, corner_force_, force);
@@ -117,8 +118,7 @@ void gatherCornerForces(const MembraneModel& membrane, const Eigen::Matrix<doubl
   const int* corner = membrane.node_corner.data();
   const double* cf = corner_force.data();
   double* out = force.data();
-#pragma omp parallel for schedule(static) if (num_nodes > 256)
-  for (int i = 0; i < num_nodes; ++i) {
+  parallelFor(num_nodes, num_nodes > 256, [&](int i) {
     double fx = 0.0, fy = 0.0, fz = 0.0;
     for (int c = offset[i]; c < offset[i + 1]; ++c) {
       const double* f = cf + 3 * corner[c];  // corner index 3 t + k -> rows 3k of column t
@@ -129,7 +129,7 @@ void gatherCornerForces(const MembraneModel& membrane, const Eigen::Matrix<doubl
     out[3 * i] += fx;
     out[3 * i + 1] += fy;
     out[3 * i + 2] += fz;
-  }
+  });
 }
 
 }  // namespace core
