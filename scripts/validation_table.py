@@ -61,7 +61,36 @@ def main():
             else:
                 print(f"| {name} | RMS error {m['rms_surface_error_m']:.4g} m, best-fit f {m['best_fit_focal_length_m']:.4g} m | "
                       f"f {m['design_focal_length_m']:.4g} m | {fmt(m['deployed_at_s'])} |")
+    ensemble_table(root, runs)
     return 0
+
+
+def ensemble_table(root, runs):
+    """One line per run of scripts/validate ensemble (ensemble_*), then how many deployed."""
+    rows = []
+    for run in runs:
+        s = json.load(open(os.path.join(root, run, "summary.json")))
+        if s["scenario"] != "iae_antenna" or not run.startswith("ensemble_"):
+            continue
+        members = s["members"].values()
+        tubes = [m for m in members if m["type"] == "tube"]
+        torus = next(m for m in members if m["type"] == "torus")
+        lens = next(m for m in members if m["type"] == "lens")
+        # Deployed: every tube within 1 % of its length, the torus within 1 % of both diameters.
+        deployed = all(abs(t["deployed_length_m"] / t["design_length_m"] - 1.0) < 0.01 for t in tubes) and all(
+            abs(torus[k] / torus["design_" + k] - 1.0) < 0.01 for k in ("outer_diameter_m", "inner_diameter_m"))
+        rows.append((run, s, tubes, torus, lens, deployed))
+    if len(rows) < 2:
+        return
+    print("\nantenna ensemble (deployed: every tube within 1 % of its length, the torus within 1 % of both diameters)\n")
+    print("| run | wall [s] | tubes [m] | torus outer / inner [m] | lens RMS [m] | lens rim [m] | energy balance | deployed |")
+    print("|---|---|---|---|---|---|---|---|")
+    for run, s, tubes, torus, lens, deployed in rows:
+        lengths = " / ".join(format(t["deployed_length_m"], ".3f") for t in tubes)
+        print(f"| {run} | {s['wall_time_s']:.1f} | {lengths} | "
+              f"{torus['outer_diameter_m']:.3f} / {torus['inner_diameter_m']:.3f} | {lens['rms_surface_error_m']:.3f} | "
+              f"{lens['rim_diameter_m']:.3f} | {100 * s['energy_balance_relative_error']:.1f} % | {'yes' if deployed else 'no'} |")
+    print(f"\n{sum(r[5] for r in rows)} of {len(rows)} runs deployed")
 
 
 if __name__ == "__main__":
