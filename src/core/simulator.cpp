@@ -254,16 +254,13 @@ bool Simulator::advance(State& state, double dt) {
   // Sum, in fixed term order
   const int num_slots = static_cast<int>(slots_.size());
   // (and the guard's count of non-finite totals in the same pass: an integer, so deterministic)
-  long long bad_forces = 0;
-  {
-    double* total = force_total_.data();
-    bad_forces = parallelCount(3 * n, n > 256, [&](int i) {
-      double f = 0.0;
-      for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
-      total[i] = f;
-      return std::isfinite(f) ? 0 : 1;
-    });
-  }
+  double* summed = force_total_.data();
+  const long long bad_forces = parallelCount(3 * n, n > 256, [&](int i) {
+    double f = 0.0;
+    for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
+    summed[i] = f;
+    return std::isfinite(f) ? 0 : 1;
+  });
 
   // Guard: NaN / Inf in a buffer
   const double* total = force_total_.data();
