@@ -106,14 +106,23 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
   // order, for any thread count.
   parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+    // The per-entry arrays in the body's own locals: captured by reference, they were reloaded
+    // through the closure at every entry (push_back might have changed them, for the compiler).
+    const char* const kind = list.kindData();
+    const int* const entry_triangle = list.triangleData();
+    const double* const gap = list.referenceGapData();
+    const double* const moved = moved_.data();
+    const double* const moved_triangle = moved_triangle_.data();
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
-      for (int e = list.begin(a); e < list.end(a); ++e) {
+      const double moved_a = moved[a];
+      const int end = list.end(a);
+      for (int e = list.begin(a); e < end; ++e) {
         // A fold-over (across one edge of the node's own triangles) or a crease pair, left to
         // the penalty (counted by ContactTerm), see collision_filter.hpp.
-        if (list.penaltyOnly(e)) continue;
-        const int t = list.triangle(e);
-        if (list.referenceGap(e) > moved_[static_cast<std::size_t>(a)] + moved_triangle_[static_cast<std::size_t>(t)] + kGapSlackM) continue;
+        if (kind[e] != 0) continue;
+        const int t = entry_triangle[e];
+        if (gap[e] > moved_a + moved_triangle[t] + kGapSlackM) continue;
         if (passesThrough(x, xn, a, t, normal_start_.col(t), normal_end_.col(t))) s.collisions.push_back(makeCollision(x, a, t));
       }
     }

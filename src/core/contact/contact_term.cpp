@@ -97,6 +97,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   box_lower_.resize(3, num_triangles);
   box_upper_.resize(3, num_triangles);
   triangle_normal_.resize(3, num_triangles);
+  triangle_plane_.resize(4, num_triangles);
   if (parameters_.edge_edge) {
     edges_ = uniqueEdges(triangles_);
     edge_box_lower_.resize(3, edges_.cols());
@@ -194,8 +195,18 @@ void ContactTerm::updateBoxes(const Positions& x) {
     box_upper_.col(t) = upper;
     // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
     const Vec3 area_normal = (b - a).cross(c - a);
-    triangle_normal_.col(t) = area_normal / area_normal.norm();
+    const Vec3 normal = area_normal / area_normal.norm();
+    triangle_normal_.col(t) = normal;
+    triangle_plane_.col(t) << normal, normal.dot(a);
   });
+  // The pass's pre-test computes n . x_a - n . x_i instead of n . (x_a - x_i). Both are within
+  // 4 eps sum_k |n_k| (|x_ak| + |x_ik|) <= 8 eps max_n |x_n|_1 of the exact value (|n_k| <= 1), so
+  // they differ by at most 16 eps max |x|_1: widened by that, the pre-test rejects only pairs the
+  // exact test rejects, and the pass's results are those of the exact test alone.
+  double largest = 0.0;
+  for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, x.col(n).lpNorm<1>());
+  plane_test_margin_ = std::isfinite(largest) ? 16.0 * std::numeric_limits<double>::epsilon() * largest + 1e-300
+                                              : std::numeric_limits<double>::infinity();
   // The fastest node's last step sets the skin if the list must be rebuilt.
   double step = 0.0;
   if (have_previous_) {
@@ -208,6 +219,7 @@ void ContactTerm::updateBoxes(const Positions& x) {
 void ContactTerm::nodeTrianglePass(const Positions& x) {
   const double thickness = parameters_.thickness_m;
   const double band = parameters_.memory_band_m;
+  const double band_pretest_shared = band + plane_test_margin_;
   for (ThreadScratch& s : scratch_) {
     s.records.clear();
     s.memory.clear();
@@ -221,6 +233,10 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
   // in thread order are in node order.
   parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+    // The pre-test's inputs in the body's own locals (not reloaded through the closure).
+    const double band_pretest = band_pretest_shared;
+    const double* const planes = triangle_plane_.data();
+    const int* const entry_triangle = list_.triangleData();
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
@@ -229,95 +245,102 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
       const std::size_t first_record = s.records.size();
       int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
       const int memory_end = memory_begin_[static_cast<std::size_t>(a) + 1];
-      for (int e = list_.begin(a); e < list_.end(a); ++e) [&] {
-        const int t = list_.triangle(e);
-        const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-        // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
-        // outside the inflated box; then the full narrow phase.
-        if (!(std::abs(triangle_normal_.col(t).dot(x_a - x.col(i))) < band)) return;
-        if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
-        NodeTriangleProximity p;
-        if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
-        const double distance = std::abs(p.signed_distance);
-        if (distance >= band || !p.insideFootprint(kMemoryFootprintTolerance)) return;
-        // Side of the plane; exactly on it, the remembered side. Both the proximity list and the
-        // memory list run in increasing triangle order: one forward cursor finds the entry.
-        while (memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] < t) ++memory_cursor;
-        const int previous = memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] == t
-                                 ? memory_side_[static_cast<std::size_t>(memory_cursor)]
-                                 : 0;
-        const int remembered = previous > 0 ? 1 : (previous < 0 ? -1 : 0);
-        const int geometric = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (remembered != 0 ? remembered : 1));
-        // A change of side is a crossing only if the node passed through the triangle itself in
-        // the last step (continuous test, no tolerance); sliding round an edge or a crease is not.
-        // A crossed node stays held on its remembered side (code +-2) until it is back there.
-        bool inverted = false;
-        if (remembered != 0 && remembered != geometric) {
-          if (previous == 2 * remembered) {
-            inverted = true;
-          } else if (have_previous_ &&
-                     nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
-                                         previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
-            inverted = true;
-            if (list_.penaltyOnly(e)) {
-              folded_over = true;
-            } else {
-              crossed = true;
+      const int list_end = list_.end(a);
+      for (int e = list_.begin(a); e < list_end; ++e) {
+        // Pre-test (about 99 % of the listed pairs end here): the plane distance in offset form,
+        // from one contiguous column, widened by its round-off bound (updateBoxes()).
+        const double* plane = planes + 4 * static_cast<std::ptrdiff_t>(entry_triangle[e]);
+        if (!(std::abs(plane[0] * x_a[0] + plane[1] * x_a[1] + plane[2] * x_a[2] - plane[3]) < band_pretest)) continue;
+        [&] {
+          const int t = list_.triangle(e);
+          const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
+          // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
+          // outside the inflated box; then the full narrow phase.
+          if (!(std::abs(triangle_normal_.col(t).dot(x_a - x.col(i))) < band)) return;
+          if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
+          NodeTriangleProximity p;
+          if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
+          const double distance = std::abs(p.signed_distance);
+          if (distance >= band || !p.insideFootprint(kMemoryFootprintTolerance)) return;
+          // Side of the plane; exactly on it, the remembered side. Both the proximity list and the
+          // memory list run in increasing triangle order: one forward cursor finds the entry.
+          while (memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] < t) ++memory_cursor;
+          const int previous = memory_cursor < memory_end && memory_triangle_[static_cast<std::size_t>(memory_cursor)] == t
+                                   ? memory_side_[static_cast<std::size_t>(memory_cursor)]
+                                   : 0;
+          const int remembered = previous > 0 ? 1 : (previous < 0 ? -1 : 0);
+          const int geometric = p.signed_distance > 0.0 ? 1 : (p.signed_distance < 0.0 ? -1 : (remembered != 0 ? remembered : 1));
+          // A change of side is a crossing only if the node passed through the triangle itself in
+          // the last step (continuous test, no tolerance); sliding round an edge or a crease is not.
+          // A crossed node stays held on its remembered side (code +-2) until it is back there.
+          bool inverted = false;
+          if (remembered != 0 && remembered != geometric) {
+            if (previous == 2 * remembered) {
+              inverted = true;
+            } else if (have_previous_ &&
+                       nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
+                                           previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
+              inverted = true;
+              if (list_.penaltyOnly(e)) {
+                folded_over = true;
+              } else {
+                crossed = true;
+              }
             }
           }
-        }
-        const int side = inverted ? remembered : geometric;
-        s.memory.push_back({a, t, static_cast<signed char>(inverted ? 2 * side : side)});
-        if (!p.insideFootprint(inverted ? kMemoryFootprintTolerance : kFootprintTolerance)) return;
-        ++s.candidates;
-        s.min_gap = std::min(s.min_gap, distance);
-        // Penetration h* - side h: h* - |h| on the node's side, h* + |h| for a held crossed node
-        // (continuous through h = 0, so the penalty stays conservative).
-        const double penetration = thickness - static_cast<double>(side) * p.signed_distance;
-        if (!(penetration > 0.0)) return;
-        // Footprint ramp: outside the triangle (smallest weight w in [-tol, 0]) the potential
-        // fades smoothly, 1/2 k pen^2 phi(w), so a node entering a footprint sideways within h*
-        // does not meet a step of potential; phi's gradient is a lateral force off the edge.
-        double phi = 1.0, lateral_scale = 0.0;
-        Vec3 lateral = Vec3::Zero();
-        if (!inverted) {
-          const double w[3] = {p.weight_i, p.weight_j, p.weight_k};
-          const int m = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
-          if (w[m] < 0.0) {
-            const double u = (w[m] + kFootprintTolerance) / kFootprintTolerance;  // in (0, 1)
-            phi = u * u * (3.0 - 2.0 * u);
-            lateral_scale = 6.0 * u * (1.0 - u) / kFootprintTolerance;  // dphi/dw
-            // Gradient of w_m in A: from the opposite edge towards vertex m, magnitude 1 / height.
-            const int corner[3] = {i, j, k};
-            const Vec3 vm = x.col(corner[m]), e0 = x.col(corner[(m + 1) % 3]), e1 = x.col(corner[(m + 2) % 3]);
-            const Vec3 edge = e1 - e0;
-            const Vec3 foot = e0 + (vm - e0).dot(edge) / edge.squaredNorm() * edge;
-            const Vec3 altitude = vm - foot;
-            lateral = altitude / altitude.squaredNorm();
+          const int side = inverted ? remembered : geometric;
+          s.memory.push_back({a, t, static_cast<signed char>(inverted ? 2 * side : side)});
+          if (!p.insideFootprint(inverted ? kMemoryFootprintTolerance : kFootprintTolerance)) return;
+          ++s.candidates;
+          s.min_gap = std::min(s.min_gap, distance);
+          // Penetration h* - side h: h* - |h| on the node's side, h* + |h| for a held crossed node
+          // (continuous through h = 0, so the penalty stays conservative).
+          const double penetration = thickness - static_cast<double>(side) * p.signed_distance;
+          if (!(penetration > 0.0)) return;
+          // Footprint ramp: outside the triangle (smallest weight w in [-tol, 0]) the potential
+          // fades smoothly, 1/2 k pen^2 phi(w), so a node entering a footprint sideways within h*
+          // does not meet a step of potential; phi's gradient is a lateral force off the edge.
+          double phi = 1.0, lateral_scale = 0.0;
+          Vec3 lateral = Vec3::Zero();
+          if (!inverted) {
+            const double w[3] = {p.weight_i, p.weight_j, p.weight_k};
+            const int m = w[0] <= w[1] ? (w[0] <= w[2] ? 0 : 2) : (w[1] <= w[2] ? 1 : 2);
+            if (w[m] < 0.0) {
+              const double u = (w[m] + kFootprintTolerance) / kFootprintTolerance;  // in (0, 1)
+              phi = u * u * (3.0 - 2.0 * u);
+              lateral_scale = 6.0 * u * (1.0 - u) / kFootprintTolerance;  // dphi/dw
+              // Gradient of w_m in A: from the opposite edge towards vertex m, magnitude 1 / height.
+              const int corner[3] = {i, j, k};
+              const Vec3 vm = x.col(corner[m]), e0 = x.col(corner[(m + 1) % 3]), e1 = x.col(corner[(m + 2) % 3]);
+              const Vec3 edge = e1 - e0;
+              const Vec3 foot = e0 + (vm - e0).dot(edge) / edge.squaredNorm() * edge;
+              const Vec3 altitude = vm - foot;
+              lateral = altitude / altitude.squaredNorm();
+            }
           }
-        }
-        // Penalty (Eqs 16-17): push A to its side; reaction by barycentric weights.
-        ContactRecord r;
-        r.nodes[0] = a;
-        r.nodes[1] = i;
-        r.nodes[2] = j;
-        r.nodes[3] = k;
-        r.coefficient[0] = 1.0;
-        r.coefficient[1] = -p.weight_i;
-        r.coefficient[2] = -p.weight_j;
-        r.coefficient[3] = -p.weight_k;
-        r.triangle = t;
-        r.normal = static_cast<double>(side) * p.normal;
-        r.distance_m = distance;
-        r.penetration_m = penetration;
-        r.footprint_weight = phi;
-        // -grad of 1/2 k pen^2 phi on A: normal push k pen phi, lateral -1/2 k pen^2 phi' grad w
-        // (pushes A off the edge); the triangle takes the reaction by the same weights.
-        r.force = stiffness * penetration * phi * r.normal - 0.5 * stiffness * penetration * penetration * lateral_scale * lateral;
-        r.stiffness_n_m = stiffness;
-        r.mass_kg = node_mass_[a];
-        s.records.push_back(r);
-      }();
+          // Penalty (Eqs 16-17): push A to its side; reaction by barycentric weights.
+          ContactRecord r;
+          r.nodes[0] = a;
+          r.nodes[1] = i;
+          r.nodes[2] = j;
+          r.nodes[3] = k;
+          r.coefficient[0] = 1.0;
+          r.coefficient[1] = -p.weight_i;
+          r.coefficient[2] = -p.weight_j;
+          r.coefficient[3] = -p.weight_k;
+          r.triangle = t;
+          r.normal = static_cast<double>(side) * p.normal;
+          r.distance_m = distance;
+          r.penetration_m = penetration;
+          r.footprint_weight = phi;
+          // -grad of 1/2 k pen^2 phi on A: normal push k pen phi, lateral -1/2 k pen^2 phi' grad w
+          // (pushes A off the edge); the triangle takes the reaction by the same weights.
+          r.force = stiffness * penetration * phi * r.normal - 0.5 * stiffness * penetration * penetration * lateral_scale * lateral;
+          r.stiffness_n_m = stiffness;
+          r.mass_kg = node_mass_[a];
+          s.records.push_back(r);
+        }();
+      }
       // A projection near a shared edge or vertex is seen by every triangle around it: keep the
       // one it is deepest inside (ties: lowest triangle index) of each such group. Insertion
       // sort of the node's few records, then compaction (shrinking never allocates).

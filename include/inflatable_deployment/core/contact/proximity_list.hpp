@@ -146,6 +146,11 @@ class ProximityList {
   /// collision filter, its crossings counted as fold-overs.
   bool penaltyOnly(int e) const { return kind_[static_cast<std::size_t>(e)] != 0; }
   int size() const { return begin_.empty() ? 0 : begin_.back(); }
+  /// The per-entry arrays behind triangle(), referenceGap() and penaltyOnly() (kind != 0), for
+  /// the hot loops: held in locals, they are not reloaded through the list at every entry.
+  const int* triangleData() const { return triangle_.data(); }
+  const double* referenceGapData() const { return gap_.data(); }
+  const char* kindData() const { return kind_.data(); }
   double skin() const { return skin_; }
   long long rebuilds() const { return rebuilds_; }
   long long bufferGrowths() const { return growths_ + hash_.numGrowths(); }
