@@ -258,6 +258,9 @@ void IntegratorParams::validate(const std::string& key) const {
   }
   requireRange(key + ".implicit_tolerance", implicit_tolerance, 1e-14, 0.5, "a relative residual in [1e-14, 0.5]");
   if (implicit_jacobian_reuse < 1) throw ConfigError(key + ".implicit_jacobian_reuse", toText(implicit_jacobian_reuse), "an integer >= 1");
+  if (stable_step != "conservative" && stable_step != "spectral") {
+    throw ConfigError(key + ".stable_step", stable_step, "conservative or spectral");
+  }
 }
 
 void OutputParams::validate(const std::string& key) const {

@@ -348,6 +348,7 @@ Scenario convert(const YAML::Node& root) {
     i.get("implicit_newton_iterations", s.integrator.implicit_newton_iterations);
     i.get("implicit_tolerance", s.integrator.implicit_tolerance);
     i.get("implicit_jacobian_reuse", s.integrator.implicit_jacobian_reuse);
+    i.get("stable_step", s.integrator.stable_step);
     i.finish();
   }
   {

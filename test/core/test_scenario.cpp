@@ -88,6 +88,8 @@ TEST(ScenarioLoader, BadInputNamesTheKey) {
   EXPECT_EQ(errorKey(kMinimal, {parseOverride("members[0].rings=many")}), "members[0].rings");
   // unknown cross-reference
   EXPECT_EQ(errorKey(kMinimal, {parseOverride("valves[0].compartment=tube_7")}), "valves[0].compartment");
+  // unknown stable-step rule
+  EXPECT_EQ(errorKey(kMinimal, {parseOverride("integrator.stable_step=guess")}), "integrator.stable_step");
   // an override of a list item that does not exist
   EXPECT_EQ(errorKey(kMinimal, {parseOverride("members.mast.refinement=2")}), "members.mast.refinement");
   EXPECT_THROW(parseOverride("no_equals_sign"), ConfigError);

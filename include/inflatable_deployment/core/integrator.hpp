@@ -9,6 +9,11 @@
 /// - bars (cables, ties): Gershgorin bound on M^-1 K, omega_b^2 = max_i 2 sum_{bars at i} k / m_i
 ///   over the free nodes.
 /// - together (Weyl): omega_max^2 = omega_m^2 + omega_b^2, dt_0 = 2 / omega_max.
+/// - integrator.stable_step = spectral instead: omega_max^2 = the largest eigenvalue of M^-1 K of
+///   the unstressed model (free nodes; membrane SVK K_e, bars as isotropic springs k I, an upper
+///   bound of k u u^T), by Lanczos iteration with full reorthogonalisation, raised by the Ritz
+///   pair's residual norm; dt_0 = 2 / omega_max. The closed-form rule above bounds the same
+///   eigenvalue from above, loosely (the antenna: 20.5 us against 44 us).
 /// - damping: xi = zeta omega_ref / omega_max + beta omega_max / 2 (mass- and stiffness-
 ///   proportional damping ratios at omega_max), dt_limit = dt_0 (sqrt(1 + xi^2) - xi).
 /// The estimate is on the rest geometry; a large stretch raises the wave speed (Green strain
@@ -27,13 +32,23 @@ namespace core {
 struct StableStepEstimate {
   double membrane_s = 0.0;          ///< 0.866 h_min / c [s] (inf without triangles)
   double bars_s = 0.0;              ///< 2 / omega_b [s] (inf without cables and ties)
+  double spectral_s = 0.0;          ///< 2 / sqrt(lambda_max(M^-1 K)) [s] (stable_step = spectral; else 0)
+  int lanczos_iterations = 0;       ///< Lanczos steps taken (stable_step = spectral) [-]
   double undamped_s = 0.0;          ///< 2 / omega_max [s]
   double damping_ratio = 0.0;       ///< xi at omega_max [-]
   double limit_s = 0.0;             ///< the stable limit [s]
 };
 
-/// The stability limit of the model (rule above).
+/// The stability limit of the model (rule above, the scenario's integrator.stable_step).
 StableStepEstimate estimateStableTimeStep(const Model& model);
+
+/// Largest eigenvalue [1/s^2] of M^-1 K of the unstressed model over its free nodes (not fixed,
+/// not on a rigid body), K the membrane's SVK stiffness plus the bars as isotropic springs: the
+/// top Ritz value of at most max_iterations Lanczos steps (full reorthogonalisation, a
+/// deterministic start vector) plus its residual norm, stopping once that residual is below
+/// tolerance x the Ritz value. 0 if the model has no free node or no stiffness.
+double largestFrequencySquared(const Model& model, int max_iterations = 150, double tolerance = 1e-3,
+                               int* iterations = nullptr);
 
 struct TimeStepChoice {
   double step_s = 0.0;              ///< dt of one Simulator::step() [s]

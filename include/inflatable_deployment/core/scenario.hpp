@@ -290,6 +290,10 @@ struct IntegratorParams {
   int implicit_newton_iterations = 8;        ///< Newton iterations per backward-Euler step, at most [-]
   double implicit_tolerance = 1e-6;          ///< Newton stops at |residual| <= this x |h f| [-]
   int implicit_jacobian_reuse = 20;          ///< a Jacobian is reused for at most this many steps (chord Newton) [-]
+  /// Stable-step rule (integrator.hpp): "conservative" the closed-form bounds (membrane Courant
+  /// number plus the bars' Gershgorin rows); "spectral" the largest eigenvalue of M^-1 K of the
+  /// unstressed model by Lanczos iteration.
+  std::string stable_step = "conservative";
   void validate(const std::string& key) const;
 };
 

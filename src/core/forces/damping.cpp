@@ -20,14 +20,21 @@ bool StiffnessDampingTerm::implicitForce(const StepContext& ctx, const Positions
 }
 
 void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, const Velocities& v, Forces& force) {
+  addEdgeStiffnessForces(model, x, v, model.scenario.damping.stiffness_proportional_ratio, corner_force_, force);
+}
+
+void addEdgeStiffnessForces(const Model& model, const Positions& x, const Eigen::Matrix3Xd& v, double scale,
+                            Eigen::Matrix<double, 9, Eigen::Dynamic>& corner_force, Forces& force) {
   const MembraneModel& mem = model.membrane;
-  const double beta = model.scenario.damping.stiffness_proportional_ratio;
+  const double beta = scale;
   const int num_triangles = model.numTriangles();
   const int* tri = model.assembly.triangles.data();
   const double* xp = x.data();
   const double* vp = v.data();
+  if (corner_force.cols() != num_triangles) corner_force.setZero(9, num_triangles);
+  double* corners = corner_force.data();
 
-  // Per triangle: damping tensions beta K_e d(eps)/dt and corner forces
+  // Per triangle: tensions beta K_e d(eps)/dt and corner forces
   parallelFor(num_triangles, num_triangles > 256, [&](int t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     const double* L2 = mem.edge_rest_length_sq.data() + 3 * t;
@@ -42,7 +49,7 @@ void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, con
       rate[k] = r / L2[k];
     }
     const double* K = mem.edge_stiffness.data() + 9 * t;
-    double* f = corner_force_.data() + 9 * t;
+    double* f = corners + 9 * t;
     for (int i = 0; i < 9; ++i) f[i] = 0.0;
     for (int k = 0; k < 3; ++k) {
       const double T = beta * (K[k] * rate[0] + K[3 + k] * rate[1] + K[6 + k] * rate[2]);
@@ -54,7 +61,7 @@ void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, con
       }
     }
   });
-  gatherCornerForces(mem, corner_force_, force);
+  gatherCornerForces(mem, corner_force, force);
 }
 
 }  // namespace core

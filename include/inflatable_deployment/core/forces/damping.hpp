@@ -17,6 +17,15 @@
 namespace inflatable_deployment {
 namespace core {
 
+/// Adds -scale K_e(x) v to `force`: every triangle's material edge stiffness K_e (Model's
+/// membrane.edge_stiffness, the full matrix whatever the wrinkling state) at positions x, applied
+/// to v (3 x num_nodes), T = scale K_e d_k . (v_{k+1} - v_k) / L_k^2 per edge. With scale = beta
+/// and v the velocities it is the stiffness-proportional damping force; with scale = 1 at the
+/// unstressed positions it is -K v, the membrane's linear stiffness (the stable-step estimate).
+/// `corner_force` is scratch, 9 x num_triangles.
+void addEdgeStiffnessForces(const Model& model, const Positions& x, const Eigen::Matrix3Xd& v, double scale,
+                            Eigen::Matrix<double, 9, Eigen::Dynamic>& corner_force, Forces& force);
+
 class StiffnessDampingTerm : public ForceTerm {
  public:
   explicit StiffnessDampingTerm(const Model& model);
