@@ -251,15 +251,24 @@ bool Simulator::advance(State& state, double dt) {
   computeTerms(ctx);
   const auto update_start = Clock::now();
 
-  // Sum, in fixed term order
+  // Sum, in fixed term order: per coordinate 0 + f_0 + f_1 + ..., term by term over a chunk of
+  // coordinates (the same additions in the same order as a per-coordinate loop over the terms,
+  // without its chain of dependent additions and its reload of each term's buffer), and the
+  // guard's count of non-finite totals (an integer, so deterministic).
   const int num_slots = static_cast<int>(slots_.size());
-  // (and the guard's count of non-finite totals in the same pass: an integer, so deterministic)
+  const int coordinates = 3 * n;
+  constexpr int kSumChunk = 768;  // coordinates per chunk (256 nodes: 6 KB of the total)
   double* summed = force_total_.data();
-  const long long bad_forces = parallelCount(3 * n, n > 256, [&](int i) {
-    double f = 0.0;
-    for (int s = 0; s < num_slots; ++s) f += slots_[s].force.data()[i];
-    summed[i] = f;
-    return std::isfinite(f) ? 0 : 1;
+  const long long bad_forces = parallelCount((coordinates + kSumChunk - 1) / kSumChunk, n > 256, [&](int c) {
+    const int begin = c * kSumChunk, end = std::min(coordinates, begin + kSumChunk);
+    for (int i = begin; i < end; ++i) summed[i] = 0.0;
+    for (int s = 0; s < num_slots; ++s) {
+      const double* f = slots_[s].force.data();
+      for (int i = begin; i < end; ++i) summed[i] += f[i];
+    }
+    int bad = 0;
+    for (int i = begin; i < end; ++i) bad += std::isfinite(summed[i]) ? 0 : 1;
+    return bad;
   });
 
   // Guard: NaN / Inf in a buffer
