@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <utility>
 #include <vector>
@@ -562,4 +563,32 @@ TEST(Contact, BackwardEulerStepsCapThePenaltyAtTheStepsStableStiffness) {
   EXPECT_EQ(term.nodeStiffness(probe), stiffness);
   term.timeStepChanged(h, false);
   EXPECT_EQ(term.nodeStiffness(probe), stiffness);
+}
+
+// The node-triangle pass's pre-test computes n . x_a - n . x_i (the plane offset of the step) where
+// the exact test computes n . (x_a - x_i); ContactTerm widens the pre-test by 16 eps max |x|_1 so
+// that it rejects only pairs the exact test rejects. The bound it relies on, |difference| <=
+// 8 eps (|x_a|_1 + |x_i|_1), checked with the same expressions on triangles up to 10 km from the
+// origin and nodes within a few band widths of their planes (the cancellation the bound is for).
+TEST(ContactProximity, PlaneOffsetFormStaysWithinItsRoundOffBound) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double eps = std::numeric_limits<double>::epsilon();
+  double worst = 0.0;
+  for (int sample = 0; sample < 200000; ++sample) {
+    const double scale = std::pow(10.0, 4.0 * (0.5 * unit(rng) + 0.5));  // 1 m .. 10 km from the origin
+    const Vec3 a = scale * Vec3(unit(rng), unit(rng), unit(rng));
+    const Vec3 b = a + Vec3(unit(rng), unit(rng), unit(rng)), c = a + Vec3(unit(rng), unit(rng), unit(rng));
+    const Vec3 area_normal = (b - a).cross(c - a);
+    const Vec3 normal = area_normal / area_normal.norm();
+    const Vec3 x_a = a + 0.3 * Vec3(unit(rng), unit(rng), unit(rng)) + 1e-4 * unit(rng) * normal;
+    Eigen::Vector4d plane;
+    plane << normal, normal.dot(a);
+    const double offset_form = plane[0] * x_a[0] + plane[1] * x_a[1] + plane[2] * x_a[2] - plane[3];
+    const double exact_form = normal.dot(x_a - a);
+    const double bound = 8.0 * eps * (x_a.lpNorm<1>() + a.lpNorm<1>());
+    ASSERT_LE(std::abs(offset_form - exact_form), bound) << "sample " << sample << " at " << scale << " m";
+    worst = std::max(worst, std::abs(offset_form - exact_form) / bound);
+  }
+  std::printf("plane offset form: largest difference %.3g of its bound\n", worst);
 }
