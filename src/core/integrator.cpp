@@ -51,7 +51,7 @@ StableStepEstimate estimateStableTimeStep(const Model& model) {
   const double omega_m = std::isfinite(out.membrane_s) ? 2.0 / out.membrane_s : 0.0;
   double omega_max = std::sqrt(omega_m * omega_m + omega_b2);
   if (model.scenario.integrator.stable_step == "spectral") {
-    const double lambda = largestFrequencySquared(model, 150, 1e-3, &out.lanczos_iterations);
+    const double lambda = largestFrequencySquared(model);
     omega_max = std::sqrt(lambda);
     out.spectral_s = lambda > 0.0 ? 2.0 / omega_max : kInf;
   }

@@ -13,7 +13,7 @@
 ///   the unstressed model (free nodes; membrane SVK K_e, bars as isotropic springs k I, an upper
 ///   bound of k u u^T), by Lanczos iteration with full reorthogonalisation, raised by the Ritz
 ///   pair's residual norm; dt_0 = 2 / omega_max. The closed-form rule above bounds the same
-///   eigenvalue from above, loosely (the antenna: 20.5 us against 44 us).
+///   eigenvalue from above, loosely (the antenna, undamped: 20.5 us against 40.1 us; 13 Lanczos steps).
 /// - damping: xi = zeta omega_ref / omega_max + beta omega_max / 2 (mass- and stiffness-
 ///   proportional damping ratios at omega_max), dt_limit = dt_0 (sqrt(1 + xi^2) - xi).
 /// The estimate is on the rest geometry; a large stretch raises the wave speed (Green strain
@@ -33,7 +33,6 @@ struct StableStepEstimate {
   double membrane_s = 0.0;          ///< 0.866 h_min / c [s] (inf without triangles)
   double bars_s = 0.0;              ///< 2 / omega_b [s] (inf without cables and ties)
   double spectral_s = 0.0;          ///< 2 / sqrt(lambda_max(M^-1 K)) [s] (stable_step = spectral; else 0)
-  int lanczos_iterations = 0;       ///< Lanczos steps taken (stable_step = spectral) [-]
   double undamped_s = 0.0;          ///< 2 / omega_max [s]
   double damping_ratio = 0.0;       ///< xi at omega_max [-]
   double limit_s = 0.0;             ///< the stable limit [s]

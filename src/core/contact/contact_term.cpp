@@ -203,16 +203,16 @@ void ContactTerm::updateBoxes(const Positions& x) {
   // 4 eps sum_k |n_k| (|x_ak| + |x_ik|) <= 8 eps max_n |x_n|_1 of the exact value (|n_k| <= 1), so
   // they differ by at most 16 eps max |x|_1: widened by that, the pre-test rejects only pairs the
   // exact test rejects, and the pass's results are those of the exact test alone.
-  double largest = 0.0;
-  for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, x.col(n).lpNorm<1>());
+  // One pass over the nodes for it and for the fastest node's last step, which sets the skin if
+  // the list must be rebuilt.
+  double largest = 0.0, step = 0.0;
+  for (int n = 0; n < num_nodes_; ++n) {
+    largest = std::max(largest, x.col(n).lpNorm<1>());
+    if (have_previous_) step = std::max(step, (x.col(n) - previous_positions_.col(n)).squaredNorm());
+  }
+  step = std::sqrt(step);
   plane_test_margin_ = std::isfinite(largest) ? 16.0 * std::numeric_limits<double>::epsilon() * largest + 1e-300
                                               : std::numeric_limits<double>::infinity();
-  // The fastest node's last step sets the skin if the list must be rebuilt.
-  double step = 0.0;
-  if (have_previous_) {
-    for (int n = 0; n < num_nodes_; ++n) step = std::max(step, (x.col(n) - previous_positions_.col(n)).squaredNorm());
-    step = std::sqrt(step);
-  }
   list_.ensure(x, nullptr, step);
 }
 

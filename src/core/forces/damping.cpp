@@ -26,7 +26,6 @@ void StiffnessDampingTerm::addForces(const Model& model, const Positions& x, con
 void addEdgeStiffnessForces(const Model& model, const Positions& x, const Eigen::Matrix3Xd& v, double scale,
                             Eigen::Matrix<double, 9, Eigen::Dynamic>& corner_force, Forces& force) {
   const MembraneModel& mem = model.membrane;
-  const double beta = scale;
   const int num_triangles = model.numTriangles();
   const int* tri = model.assembly.triangles.data();
   const double* xp = x.data();
@@ -34,7 +33,7 @@ void addEdgeStiffnessForces(const Model& model, const Positions& x, const Eigen:
   if (corner_force.cols() != num_triangles) corner_force.setZero(9, num_triangles);
   double* corners = corner_force.data();
 
-  // Per triangle: tensions beta K_e d(eps)/dt and corner forces
+  // Per triangle: tensions scale K_e d(eps)/dt and corner forces
   parallelFor(num_triangles, num_triangles > 256, [&](int t) {
     const int n[3] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
     const double* L2 = mem.edge_rest_length_sq.data() + 3 * t;
@@ -52,7 +51,7 @@ void addEdgeStiffnessForces(const Model& model, const Positions& x, const Eigen:
     double* f = corners + 9 * t;
     for (int i = 0; i < 9; ++i) f[i] = 0.0;
     for (int k = 0; k < 3; ++k) {
-      const double T = beta * (K[k] * rate[0] + K[3 + k] * rate[1] + K[6 + k] * rate[2]);
+      const double T = scale * (K[k] * rate[0] + K[3 + k] * rate[1] + K[6 + k] * rate[2]);
       const double s = T / L2[k];
       const int a = k, b = (k + 1) % 3;
       for (int j = 0; j < 3; ++j) {
