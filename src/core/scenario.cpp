@@ -84,15 +84,16 @@ void FoldParams::validate(const std::string& key, MemberType type) const {
       }
       break;
     case MemberType::Lens:
-      if (pattern != FoldPattern::None && pattern != FoldPattern::LensFold)
-        throw ConfigError(pattern_key, toString(pattern), "none or lens_fold for a lens");
-      if (pattern == FoldPattern::LensFold) {
+      if (pattern != FoldPattern::None && pattern != FoldPattern::LensFold && pattern != FoldPattern::LensPleat)
+        throw ConfigError(pattern_key, toString(pattern), "none, lens_fold or lens_pleat for a lens");
+      if (pattern == FoldPattern::LensFold || pattern == FoldPattern::LensPleat) {
         if (!(fold_ratio > 0.0 && fold_ratio <= 1.0))
           throw ConfigError(key + ".fold_ratio", toText(fold_ratio), "a ratio in (0, 1]");
         if (sides < 4 || sides % 2 != 0) throw ConfigError(key + ".sides", toText(sides), "an even integer >= 4");
         requirePositive(key + ".canopy_offset_m", canopy_offset_m, "[m]");
         requireNonNegative(key + ".max_height_m", max_height_m, "[m]");
       }
+      if (pattern == FoldPattern::LensPleat) requirePositive(key + ".layer_clearance_m", layer_clearance_m, "[m]");
       break;
   }
   requireNonNegative(key + ".flattened_arc_radius_m", flattened_arc_radius_m, "[m]");
@@ -247,6 +248,9 @@ void IntegratorParams::validate(const std::string& key) const {
   requirePositive(key + ".energy_blowup_factor", energy_blowup_factor, "[-]");
   if (relaxation_steps < 0) throw ConfigError(key + ".relaxation_steps", toText(relaxation_steps), "an integer >= 0 (0 = no relaxation)");
   requirePositive(key + ".relaxation_tolerance", relaxation_tolerance, "[-]");
+  if (relaxation_scope != "global" && relaxation_scope != "member") {
+    throw ConfigError(key + ".relaxation_scope", relaxation_scope, "global or member");
+  }
   if (scheme != "explicit" && scheme != "implicit" && scheme != "auto") {
     throw ConfigError(key + ".scheme", scheme, "explicit, implicit or auto");
   }
@@ -351,6 +355,7 @@ const char* toString(FoldPattern pattern) {
     case FoldPattern::FoldInHalf: return "fold_in_half";
     case FoldPattern::Zigzag: return "zigzag";
     case FoldPattern::LensFold: return "lens_fold";
+    case FoldPattern::LensPleat: return "lens_pleat";
   }
   return "?";
 }

@@ -155,7 +155,7 @@ void readMaterial(MapReader& r, MembraneMaterial& m) {
 void readFold(MapReader& r, FoldParams& f) {
   r.getEnum("pattern", f.pattern,
             {{"none", FoldPattern::None}, {"z_fold", FoldPattern::ZFold}, {"fold_in_half", FoldPattern::FoldInHalf},
-             {"zigzag", FoldPattern::Zigzag}, {"lens_fold", FoldPattern::LensFold}});
+             {"zigzag", FoldPattern::Zigzag}, {"lens_fold", FoldPattern::LensFold}, {"lens_pleat", FoldPattern::LensPleat}});
   r.get("segments", f.segments);
   r.get("included_angle_deg", f.included_angle_deg);
   r.get("zfold_tilt_deg", f.zfold_tilt_deg);
@@ -166,6 +166,7 @@ void readFold(MapReader& r, FoldParams& f) {
   r.get("fold_ratio", f.fold_ratio);
   r.get("canopy_offset_m", f.canopy_offset_m);
   r.get("max_height_m", f.max_height_m);
+  r.get("layer_clearance_m", f.layer_clearance_m);
 }
 
 void readMember(MapReader& r, MemberParams& m) {
@@ -341,6 +342,7 @@ Scenario convert(const YAML::Node& root) {
     i.get("energy_blowup_factor", s.integrator.energy_blowup_factor);
     i.get("relaxation_steps", s.integrator.relaxation_steps);
     i.get("relaxation_tolerance", s.integrator.relaxation_tolerance);
+    i.get("relaxation_scope", s.integrator.relaxation_scope);
     i.get("scheme", s.integrator.scheme);
     i.get("implicit_time_step_s", s.integrator.implicit_time_step_s);
     i.get("implicit_below_kinetic_ratio", s.integrator.implicit_below_kinetic_ratio);

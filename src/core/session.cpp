@@ -78,24 +78,51 @@ void DeploymentSession::relax() {
   impl_->pressure->suspendValves(true);
   impl_->simulator->setExplicitOnly(true);  // the kinetic-damping peaks are those of central differences
   relaxation_ = Relaxation();
-  double previous = 0.0;
   int steps = 0, peaks = 0;
   bool converged = false;
+  // The nodes each kinetic-energy sum runs over: the whole model, or one member each.
+  std::vector<std::pair<int, int>> groups;
+  const bool per_member = p.relaxation_scope == "member";
+  if (per_member) {
+    for (const MemberMesh& m : model_->assembly.members) groups.emplace_back(m.first_node, m.num_nodes);
+  } else {
+    groups.emplace_back(0, static_cast<int>(state_.node_position.cols()));
+  }
+  std::vector<double> previous(groups.size(), 0.0);
+  std::vector<char> settled(groups.size(), 0), moved(groups.size(), 0);
   while (steps < p.relaxation_steps && impl_->simulator->step(state_)) {
     ++steps;
-    const double kinetic = state_.energy.kinetic;
-    if (kinetic < previous) {
-      ++peaks;
-      state_.node_position = state_.node_position_prev;  // back one step, nearer the peak (a peak reset at the later step pumped a tied node's near-limit mode)
-      state_.node_velocity.setZero();
-      if (previous < p.relaxation_tolerance * std::max(std::abs(state_.energy.strain), 1e-12)) {
-        converged = true;
-        break;
+    const double tolerance = p.relaxation_tolerance * std::max(std::abs(state_.energy.strain), 1e-12);
+    bool all_settled = true;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const int first = groups[g].first, count = groups[g].second;
+      // The global sum is the simulator's own (rigid bodies included); a member's is its nodes'.
+      double kinetic = 0.0;
+      if (!per_member) {
+        kinetic = state_.energy.kinetic;
+      } else {
+        for (int i = first; i < first + count; ++i) kinetic += 0.5 * model_->node_mass[i] * state_.node_velocity.col(i).squaredNorm();
       }
-      previous = 0.0;
-      continue;
+      // A group is settled once a peak of its kinetic energy falls below the tolerance, until it
+      // moves faster again; a group that has never moved (every node fixed) is settled.
+      if (kinetic < previous[g]) {
+        ++peaks;
+        // back one step, nearer the peak (a peak reset at the later step pumped a tied node's near-limit mode)
+        state_.node_position.middleCols(first, count) = state_.node_position_prev.middleCols(first, count);
+        state_.node_velocity.middleCols(first, count).setZero();
+        settled[g] = previous[g] < tolerance;
+        previous[g] = 0.0;
+      } else {
+        previous[g] = kinetic;
+        if (kinetic > 0.0) moved[g] = 1;
+        if (kinetic > tolerance) settled[g] = 0;
+      }
+      all_settled = all_settled && (settled[g] || !moved[g]);
     }
-    previous = kinetic;
+    if (all_settled && peaks > 0) {
+      converged = true;
+      break;
+    }
   }
   impl_->pressure->suspendValves(false);
   impl_->simulator->setExplicitOnly(false);

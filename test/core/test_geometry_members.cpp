@@ -3,6 +3,7 @@
 // angles, strain bounds, contact-free folded meshes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include <cmath>
@@ -247,4 +248,67 @@ TEST(GeometryLens, MaxHeightSetsTheFoldedHeight) {
   MemberParams bad = antennaLens(1, "film");
   bad.fold.max_height_m = -0.1;
   EXPECT_EQ(configErrorKey([&] { bad.fold.validate("members.lens.fold", MemberType::Lens); }), "members.lens.fold.max_height_m");
+}
+
+// fold.pattern lens_pleat (fold_models.hpp): the nested accordion solved for the least edge
+// strain. At the antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper
+// resolution) measured RMS strain 10.8 %, max 28.5 % (all shortening), against lens_fold's
+// 41.0 % / 44.2 % at the same envelope. Bounds: RMS below 13 % and max below 32 % (the solve's
+// result with a margin), stretch below 0.1 % (its weight is 1000 x shortening's).
+TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
+  for (int refinement : {1, 2}) {
+    MemberParams lens = antennaLens(refinement, "film");
+    lens.fold.pattern = FoldPattern::LensPleat;
+    lens.fold.fold_ratio = 0.35;
+    lens.fold.canopy_offset_m = 0.015;
+    MemberParams shortened = lens;
+    shortened.fold.pattern = FoldPattern::LensFold;
+    const Assembly a = buildAssembly(singleMemberScenario(lens));
+    const Assembly b = buildAssembly(singleMemberScenario(shortened));
+    ASSERT_EQ(a.triangles, b.triangles);  // same topology as the unstressed lens
+    const auto r = foldReports(a, 0.05), rb = foldReports(b, 0.05);
+    printFoldReports(std::cout, r);
+    printFoldReports(std::cout, rb);
+    if (refinement == 1) {
+      EXPECT_LT(r[0].strain.rms, 0.13);
+      EXPECT_LT(r[0].strain.max_abs, 0.32);
+      EXPECT_LT(r[0].strain.max_tensile, 1e-3);
+      EXPECT_LT(r[0].strain.rms, 0.3 * rb[0].strain.rms);
+    }
+    // Refined, the mesh is mapped onto the solved coarse triangles: their affine maps shorten the
+    // coarse edges but stretch other directions (measured at r = 2: RMS 12.1 %, max stretch 20 %).
+    EXPECT_LE(r[0].folded_envelope.radius_m, 0.35 * 3.0 + 1e-9);
+    EXPECT_LE(r[0].folded_envelope.height_m, 0.45 + 1e-9);
+    // Graph over the rim plane with every reflector face's n_z >= 0.02, the canopy its translate
+    // 15 mm down: the layers are 0.3 mm apart (h* = half of that). The bounds are barriers, so
+    // the solve may end a little inside them: 99 % of each is required.
+    EXPECT_GT(r[0].min_distance_m, 0.99 * 0.015 * 0.02);
+    const MemberMesh& mm = a.members[0];
+    const int nr = 8 * refinement, n = 24 * refinement;
+    const int reflector_triangles = n * (2 * nr - 1);
+    for (int t = 0; t < reflector_triangles; ++t) {
+      const Vec3 p0 = a.folded.col(a.triangles(0, t)), p1 = a.folded.col(a.triangles(1, t)), p2 = a.folded.col(a.triangles(2, t));
+      ASSERT_GT((p1 - p0).cross(p2 - p0).normalized().z(), 0.99 * 0.02) << "reflector face " << t;
+    }
+    // The canopy is the reflector's mirror image translated down the axis: every canopy node
+    // (but the shared rim) is 15 mm below its partner, so the canopy's edges are the reflector's.
+    for (int i = 0; i < nr; ++i) {
+      for (int j = 0; j < (i == 0 ? 1 : n); ++j) {
+        const int reflector = i == 0 ? 0 : 1 + (i - 1) * n + j;
+        const int canopy = i == 0 ? 1 + nr * n + (nr - 1) * n : 1 + nr * n + (nr - 1 - i) * n + j;
+        const Vec3 d = a.folded.col(mm.first_node + reflector) - a.folded.col(mm.first_node + canopy);
+        ASSERT_NEAR(d.z(), 0.015, 1e-12);
+        ASSERT_NEAR(d.head<2>().norm(), 0.0, 1e-12);
+      }
+    }
+    expectClosedVolumes(a, {compartmentVolume(b, 0, b.unstressed)});
+  }
+  MemberParams bad = antennaLens(1, "film");
+  bad.fold.pattern = FoldPattern::LensPleat;
+  bad.fold.layer_clearance_m = 0.0;
+  EXPECT_EQ(configErrorKey([&] { bad.fold.validate("members.lens.fold", MemberType::Lens); }), "members.lens.fold.layer_clearance_m");
+  bad.fold.layer_clearance_m = 0.003;
+  bad.fold.max_height_m = 0.02;  // below 2 x canopy_offset_m of 15 mm
+  bad.fold.canopy_offset_m = 0.015;
+  EXPECT_EQ(configErrorKey([&] { buildAssembly(singleMemberScenario(bad)); }), "lens.fold.max_height_m");
 }

@@ -73,3 +73,47 @@ TEST(Session, StepAboveTheLimitIsRefused) {
   EXPECT_NEAR(substepped.timeStep(), s.integrator.time_step_s, 1e-15);
   ASSERT_TRUE(substepped.step());
 }
+
+// integrator.relaxation_scope: "member" stops each member's nodes at that member's own kinetic-
+// energy peaks, so one member's relaxation does not depend on another's. The validation tube
+// (with its tip column) relaxed beside a second tube 1 m away (the same fold, no column, so it
+// vibrates at other frequencies; the same mesh, so the time step and the contact thickness are
+// the same) ends where it ends alone under "member" (to round-off: measured 5.7e-15 m), and
+// 0.24 mm away under "global" (of 1.5 mm moved).
+// A fixed 3,000 steps (tolerance 1e-12: no early end), one thread.
+TEST(Session, MemberRelaxationDoesNotDependOnTheOtherMembers) {
+  auto scenario = [](bool with_second, const std::string& scope) {
+    Scenario s = shipped("tube_validation", {parseOverride("integrator.threads=1"), parseOverride("integrator.relaxation_steps=3000"),
+                                             parseOverride("integrator.relaxation_tolerance=1e-12"),
+                                             parseOverride("integrator.relaxation_scope=" + scope)});
+    if (with_second) {
+      MemberParams b = s.members.front();
+      b.name = "tube_b";
+      b.base_position_m[0] += 1.0;
+      s.members.push_back(b);
+    }
+    return s;
+  };
+  for (const std::string scope : {"member", "global"}) {
+    DeploymentSession alone(scenario(false, scope)), beside(scenario(true, scope));
+    ASSERT_EQ(alone.relaxation().steps, 3000);
+    ASSERT_EQ(beside.relaxation().steps, 3000);
+    EXPECT_DOUBLE_EQ(alone.timeStep(), beside.timeStep());
+    const int n = alone.model().numNodes();
+    ASSERT_EQ(beside.model().numNodes(), 2 * n);
+    const Positions& xa = alone.state().node_position;
+    const Positions xb = beside.state().node_position.leftCols(n);
+    const Positions& folded = alone.model().assembly.folded;
+    const double moved = (xa - folded).colwise().norm().maxCoeff();
+    EXPECT_GT(moved, 1e-4) << scope;  // the relaxation did move the tube
+    const double difference = (xa - xb).colwise().norm().maxCoeff();
+    std::printf("relaxation_scope %s: %d peaks alone, %d beside; tube moved up to %.3g m, alone vs beside %.3g m\n", scope.c_str(),
+                alone.relaxation().peaks, beside.relaxation().peaks, moved, difference);
+    if (scope == "member") {
+      EXPECT_LT(difference, 1e-12);  // round-off: the force loops' chunks are sized by the node count
+    } else {
+      EXPECT_GT(difference, 1e-6);
+    }
+  }
+  EXPECT_THROW(DeploymentSession(shipped("tube_validation", {parseOverride("integrator.relaxation_scope=node")})), ConfigError);
+}

@@ -60,7 +60,7 @@ struct CableMaterial {
 };
 
 enum class MemberType { Tube, Torus, Lens };
-enum class FoldPattern { None, ZFold, FoldInHalf, Zigzag, LensFold };
+enum class FoldPattern { None, ZFold, FoldInHalf, Zigzag, LensFold, LensPleat };
 
 /// Fold pattern of one member (METHOD.md section 1). Fields unused by a pattern are ignored.
 struct FoldParams {
@@ -74,11 +74,17 @@ struct FoldParams {
   double crease_gap_ratio = 0.0;
   int sides = 24;                       ///< torus / lens circumferential zigzag: polygon sides n
   double folded_axis_radius_m = 0.0;    ///< torus: folded axis circumradius r [m] (theta = acos(r/R))
-  double fold_ratio = 0.5;              ///< lens: folded radial extent / unfolded [-]
-  double canopy_offset_m = 1e-3;        ///< lens: canopy nested this far under the reflector [m]
-  /// lens: folded height budget [m]; the fold's amplitudes are scaled down to fit it (the edges
-  /// are shortened, slack, by 1 - scale at most). 0 = FoldOptions::lens_max_height_m (0.45 m).
+  double fold_ratio = 0.5;              ///< lens: folded radial extent / unfolded [-] (lens_pleat: its upper bound)
+  /// lens: canopy nested this far under the reflector [m] (lens_fold: along the mitred normal;
+  /// lens_pleat: along the axis, which clears the reflector's faces by offset x
+  /// FoldOptions::lens_pleat_min_normal_z)
+  double canopy_offset_m = 1e-3;
+  /// lens: folded height budget [m]; lens_fold scales its amplitudes down to fit it (the edges
+  /// are shortened, slack, by 1 - scale at most); lens_pleat keeps every node within it.
+  /// 0 = FoldOptions::lens_max_height_m (0.45 m).
   double max_height_m = 0.0;
+  /// lens_pleat: smallest distance between non-adjacent reflector triangles of the folded lens [m]
+  double layer_clearance_m = 0.003;
   void validate(const std::string& key, MemberType type) const;
 };
 
@@ -278,6 +284,11 @@ struct IntegratorParams {
   int relaxation_steps = 0;
   /// Relaxation ends when a kinetic-energy peak is below this x the strain energy [-].
   double relaxation_tolerance = 1e-3;
+  /// Kinetic damping's scope: "global" every node stopped at a peak of the whole model's kinetic
+  /// energy; "member" each member's nodes stopped at a peak of that member's own kinetic energy
+  /// (the relaxation of one member then does not depend on how another one vibrates), ending
+  /// when every moving member's last peak is below the tolerance.
+  std::string relaxation_scope = "global";
   /// Time integration (simulator.hpp, implicit.hpp): "explicit" central differences at the stable
   /// step; "implicit" backward Euler at implicit_time_step_s throughout; "auto" explicit, switching
   /// to backward Euler while the motion is quasi-static (kinetic energy below

@@ -7,6 +7,7 @@
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/fold_primitives.hpp"
+#include "lens_mesh.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 
 namespace inflatable_deployment {
@@ -506,20 +507,6 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
 
 // ------------------------------------------------------------------------------------------
 // Lens
-namespace {
-struct LensIndex {
-  int nr = 0;  // rings per surface (rim included)
-  int n = 0;   // nodes per ring
-  int reflector(int i, int j) const { return i == 0 ? 0 : 1 + (i - 1) * n + ((j % n) + n) % n; }
-  int canopy(int i, int j) const {
-    if (i == nr) return reflector(nr, j);
-    const int base = 1 + nr * n;
-    if (i == 0) return base + (nr - 1) * n;
-    return base + (nr - 1 - i) * n + ((j % n) + n) % n;
-  }
-  int count() const { return 2 + (2 * nr - 1) * n; }
-};
-}  // namespace
 
 MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
   requirePositive(m.name + ".aperture_m", m.aperture_m);
@@ -634,8 +621,11 @@ void foldLens(const MemberParams& m, const FoldOptions& o, const Placement& p, M
   for (int i = 1; i <= ix.nr; ++i) {
     for (int j = 0; j < ix.n; ++j) g.folded.col(ix.reflector(i, j)) = p.toGlobal(reflectorLocal(i, 2.0 * kPi * j / ix.n));
   }
-  // (1) nest the canopy under the folded reflector along the mitred inward normal.
-  const int num_reflector_triangles = ix.n * (2 * ix.nr - 1);
+  nestCanopy(ix, offset, g);
+}
+
+void nestCanopy(const LensIndex& ix, double offset, MemberGeometry& g) {
+  const int num_reflector_triangles = ix.reflectorTriangles();
   std::vector<Vec3> normal_sum(static_cast<size_t>(ix.count()), Vec3::Zero());
   std::vector<std::vector<Vec3>> face_normals(static_cast<size_t>(ix.count()));
   for (int t = 0; t < num_reflector_triangles; ++t) {
@@ -688,6 +678,7 @@ MemberGeometry buildStandaloneMember(const MemberParams& m, const FoldOptions& o
     case MemberType::Lens: {
       MemberGeometry g = lensUnstressed(m, p);
       if (m.fold.pattern == FoldPattern::LensFold) foldLens(m, o, p, g);
+      if (m.fold.pattern == FoldPattern::LensPleat) pleatLens(m, o, p, g);
       return g;
     }
   }

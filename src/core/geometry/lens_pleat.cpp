@@ -1,0 +1,395 @@
+// lens_pleat: the lens folded into radial pleats and a meridional accordion, solved for the
+// smallest edge strain within the stowage envelope (construction in fold_models.hpp).
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/geometry/fold_models.hpp"
+#include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "lens_mesh.hpp"
+
+namespace inflatable_deployment {
+namespace core {
+namespace geometry {
+
+namespace {
+
+/// The reflector at the member's own rings x nodes_per_ring (refinement 1), in member-local
+/// coordinates, with the pleat's unknowns: the apex height, then per ring i = 1..nr and per
+/// azimuth class c = j mod period (one period = two polygon sides) a radius and a height.
+struct PleatProblem {
+  int nr = 0;
+  int n = 0;
+  int period = 0;
+  double r_max = 0.0, z_min = 0.0, z_max = 0.0;
+  double clearance = 0.0;
+  double tension_weight = 0.0;
+  double clearance_weight = 0.0;
+  double min_normal_z = 0.0;   ///< every reflector triangle's unit normal keeps n_z at least this [-]
+  double normal_weight = 0.0;
+  Positions rest;
+  Triangles triangles;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<double> rest_length2;
+  std::vector<std::pair<int, int>> far_pairs;  ///< triangle pairs sharing no node
+  std::vector<double> azimuth;                 ///< unstressed azimuth of ring position j [rad]
+  double azimuth_slack = 0.0;                  ///< bound of the azimuth offsets / node spacing [-]
+
+  static constexpr int kPerNode = 3;  ///< radius, height, azimuth offset
+  int numParams() const { return 1 + kPerNode * period * nr; }
+  int radiusParam(int i, int c) const { return 1 + kPerNode * ((i - 1) * period + c); }
+  int paramCount(int first) const { return first == 0 ? 1 : kPerNode; }
+  int nodeParam(int node) const { return node == 0 ? 0 : radiusParam(1 + (node - 1) / n, ((node - 1) % n) % period); }
+
+  Positions place(const Eigen::VectorXd& p) const {
+    Positions x(3, 1 + nr * n);
+    x.col(0) = Vec3(0.0, 0.0, p[0]);
+    for (int i = 1; i <= nr; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const int k = radiusParam(i, j % period);
+        const double phi = azimuth[static_cast<size_t>(j)] + p[k + 2];
+        x.col(1 + (i - 1) * n + j) = Vec3(p[k] * std::cos(phi), p[k] * std::sin(phi), p[k + 1]);
+      }
+    }
+    return x;
+  }
+
+  void clamp(Eigen::VectorXd& p) const {
+    for (int k = 0; k < p.size(); ++k) p[k] = std::min(upper(k), std::max(lower(k), p[k]));
+  }
+
+  /// Green strain, weighted by tension_weight when stretched (blended over |eps| ~ 3e-3 so that
+  /// the residual stays smooth for the solver: at 1e-3 Levenberg-Marquardt crawled, 400
+  /// iterations without converging; at 3e-3 it converges in about 60).
+  double edgeResidual(const Positions& x, size_t e) const {
+    const double l2 = (x.col(edges[e].first) - x.col(edges[e].second)).squaredNorm();
+    const double eps = 0.5 * (l2 - rest_length2[e]) / rest_length2[e];
+    const double blend = 0.5 * (1.0 + std::tanh(eps / 3e-3));
+    return eps * (1.0 + (tension_weight - 1.0) * blend);
+  }
+
+  /// Bounds: radius in [0, r_max], height in [z_min, z_max], azimuth offset 0 for the polygon's
+  /// inner vertices (class 0) and within +-azimuth_slack x the node spacing for the others.
+  double lower(int k) const {
+    if (k == 0) return z_min;
+    const int slot = (k - 1) % kPerNode;
+    return slot == 0 ? 0.0 : slot == 1 ? z_min : -upper(k);
+  }
+  double upper(int k) const {
+    if (k == 0) return z_max;
+    const int slot = (k - 1) % kPerNode;
+    if (slot == 0) return r_max;
+    if (slot == 1) return z_max;
+    return ((k - 1) / kPerNode) % period == 0 ? 0.0 : azimuth_slack * 2.0 * kPi / n;
+  }
+
+  double pairResidual(const Positions& x, const std::pair<int, int>& pr) const {
+    const double d = distance(x, pr);
+    return d < clearance ? clearance_weight * (clearance - d) / clearance : 0.0;
+  }
+
+  /// The reflector stays a graph over the rim plane with every face at most acos(min_normal_z)
+  /// from it, so the canopy, translated canopy_offset_m down the axis, is at least
+  /// canopy_offset_m x min_normal_z from every reflector face.
+  double normalZ(const Positions& x, int t) const {
+    const Vec3 a = x.col(triangles(0, t)), b = x.col(triangles(1, t)), c = x.col(triangles(2, t));
+    const Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    return len > 0.0 ? n.z() / len : -1.0;
+  }
+  double normalResidual(const Positions& x, int t) const {
+    const double nz = normalZ(x, t);
+    return nz < min_normal_z ? normal_weight * (min_normal_z - nz) / min_normal_z : 0.0;
+  }
+
+  double distance(const Positions& x, const std::pair<int, int>& pr) const {
+    const int a = pr.first, b = pr.second;
+    return triangleDistance(x.col(triangles(0, a)), x.col(triangles(1, a)), x.col(triangles(2, a)), x.col(triangles(0, b)),
+                            x.col(triangles(1, b)), x.col(triangles(2, b)));
+  }
+
+  /// Triangle pairs sharing no node whose bounding boxes come within `cutoff`.
+  std::vector<std::pair<int, int>> nearPairs(const Positions& x, double cutoff) const {
+    const int nt = static_cast<int>(triangles.cols());
+    std::vector<Eigen::Vector3d> lo(static_cast<size_t>(nt)), hi(static_cast<size_t>(nt));
+    for (int t = 0; t < nt; ++t) {
+      lo[static_cast<size_t>(t)] = x.col(triangles(0, t)).cwiseMin(x.col(triangles(1, t))).cwiseMin(x.col(triangles(2, t)));
+      hi[static_cast<size_t>(t)] = x.col(triangles(0, t)).cwiseMax(x.col(triangles(1, t))).cwiseMax(x.col(triangles(2, t)));
+    }
+    std::vector<std::pair<int, int>> out;
+    for (const auto& pr : far_pairs) {
+      const auto a = static_cast<size_t>(pr.first), b = static_cast<size_t>(pr.second);
+      if ((lo[a].array() - cutoff > hi[b].array()).any() || (lo[b].array() - cutoff > hi[a].array()).any()) continue;
+      out.push_back(pr);
+    }
+    return out;
+  }
+
+  /// Sum of squared residuals over every edge and (with_clearance) every pair closer than the
+  /// clearance; +infinity if two triangles intersect (the solver never accepts such a step).
+  double cost(const Positions& x, bool with_clearance) const {
+    double s = 0.0;
+    for (size_t e = 0; e < edges.size(); ++e) s += std::pow(edgeResidual(x, e), 2);
+    if (!with_clearance) return s;
+    for (int t = 0; t < triangles.cols(); ++t) {
+      if (!(normalZ(x, t) > 0.0)) return std::numeric_limits<double>::infinity();
+      s += std::pow(normalResidual(x, t), 2);
+    }
+    for (const auto& pr : nearPairs(x, clearance)) {
+      const double d = distance(x, pr);
+      if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
+      if (d < clearance) s += std::pow(clearance_weight * (clearance - d) / clearance, 2);
+    }
+    return s;
+  }
+};
+
+PleatProblem pleatProblem(const MemberParams& m, const FoldOptions& o, double r_max, double z_min, double z_max) {
+  MemberParams coarse = m;
+  coarse.refinement = 1;
+  const MemberGeometry g = lensUnstressed(coarse, Placement{});
+  const LensIndex ix{lensRingCount(coarse), ringNodeCount(coarse)};
+  PleatProblem pb;
+  pb.nr = ix.nr;
+  pb.n = ix.n;
+  pb.period = 2 * ix.n / m.fold.sides;
+  pb.r_max = r_max;
+  pb.z_min = z_min;
+  pb.z_max = z_max;
+  pb.clearance = m.fold.layer_clearance_m;
+  pb.tension_weight = o.lens_pleat_tension_weight;
+  pb.azimuth_slack = o.lens_pleat_azimuth_slack;
+  pb.clearance_weight = o.lens_pleat_clearance_weight;
+  pb.min_normal_z = o.lens_pleat_min_normal_z;
+  pb.normal_weight = o.lens_pleat_clearance_weight;
+  pb.rest = g.unstressed.leftCols(1 + ix.nr * ix.n);
+  pb.triangles = g.triangles.leftCols(ix.reflectorTriangles());
+  for (int j = 0; j < ix.n; ++j) {
+    pb.azimuth.push_back(2.0 * kPi * j / ix.n);
+  }
+  std::vector<std::pair<int, int>> edges;
+  for (int t = 0; t < pb.triangles.cols(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = pb.triangles(k, t), b = pb.triangles((k + 1) % 3, t);
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  pb.edges = edges;
+  for (const auto& e : edges) pb.rest_length2.push_back((pb.rest.col(e.first) - pb.rest.col(e.second)).squaredNorm());
+  const int nt = static_cast<int>(pb.triangles.cols());
+  for (int a = 0; a < nt; ++a) {
+    for (int b = a + 1; b < nt; ++b) {
+      bool shared = false;
+      for (int i = 0; i < 3 && !shared; ++i) {
+        for (int j = 0; j < 3; ++j) shared = shared || pb.triangles(i, a) == pb.triangles(j, b);
+      }
+      if (!shared) pb.far_pairs.emplace_back(a, b);
+    }
+  }
+  return pb;
+}
+
+/// The accordion the solver starts from, free of intersections by construction:
+/// - Pleats: in every period the class-0 nodes are the polygon's inner vertices, the class
+///   period/2 nodes its outer ones, the classes between on the straight side. Each ring's side
+///   keeps its unstressed length, and the rim's outer vertices are at r_max.
+/// - Nesting: the inner vertices grow linearly from the axis to the rim's, so every ring's
+///   polygon lies outside the one before it at every azimuth.
+/// - Meridional fold: the rings alternate top / bottom (ring 1 at the top, the apex at the
+///   bottom), each class's height span set so that its meridional edges keep their length.
+/// Every wedge between two meridian planes then holds one zigzag band whose folds are nested.
+Eigen::VectorXd accordion(const PleatProblem& pb, double ring_spacing) {
+  Eigen::VectorXd p(pb.numParams());
+  const int half = pb.period / 2;
+  const double vertex_angle = 2.0 * kPi * half / pb.n;
+  auto side = [&](int i) { return 2.0 * half * ring_spacing * i * std::sin(kPi / pb.n); };
+  // Rim: outer vertices at r_max, inner ones where the side fits (the smaller root).
+  const double s_rim = side(pb.nr), rs = pb.r_max * std::sin(vertex_angle);
+  const double r_in_rim = std::max(0.0, pb.r_max * std::cos(vertex_angle) - std::sqrt(std::max(0.0, s_rim * s_rim - rs * rs)));
+  std::vector<double> r_in(static_cast<size_t>(pb.nr + 1), 0.0), r_out(static_cast<size_t>(pb.nr + 1), 0.0);
+  for (int i = 1; i <= pb.nr; ++i) {
+    const double ri = r_in_rim * i / pb.nr, s = side(i), q = ri * std::sin(vertex_angle);
+    r_in[static_cast<size_t>(i)] = ri;
+    r_out[static_cast<size_t>(i)] = std::min(pb.r_max, ri * std::cos(vertex_angle) + std::sqrt(std::max(0.0, s * s - q * q)));
+  }
+  const double span = pb.z_max - pb.z_min, centre = 0.5 * (pb.z_max + pb.z_min);
+  auto height = [&](const std::vector<double>& r, int i) {  // vertical span of the edge (i - 1, i)
+    const double dr = r[static_cast<size_t>(i)] - r[static_cast<size_t>(i - 1)];
+    return std::min(span, std::sqrt(std::max(0.0, ring_spacing * ring_spacing - dr * dr)));
+  };
+  const double h_in = height(r_in, 1);
+  p[0] = centre - 0.5 * h_in;
+  for (int i = 1; i <= pb.nr; ++i) {
+    const double sign = i % 2 == 1 ? 1.0 : -1.0;
+    const double z_in = centre + sign * 0.5 * height(r_in, std::max(1, i)), z_out = centre + sign * 0.5 * height(r_out, std::max(2, i));
+    for (int c = 0; c < pb.period; ++c) {
+      const double t = c <= half ? static_cast<double>(c) / half : static_cast<double>(pb.period - c) / half;
+      p[pb.radiusParam(i, c)] = (1.0 - t) * r_in[static_cast<size_t>(i)] + t * r_out[static_cast<size_t>(i)];
+      p[pb.radiusParam(i, c) + 1] = (1.0 - t) * z_in + t * z_out;
+      p[pb.radiusParam(i, c) + 2] = 0.0;
+    }
+  }
+  pb.clamp(p);
+  return p;
+}
+
+/// Levenberg-Marquardt on the edge-strain and clearance residuals, the Jacobian by forward
+/// differences over the residuals each unknown touches (its nodes' edges and near pairs).
+Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_iterations, bool with_clearance) {
+  const int np = pb.numParams();
+  std::vector<std::vector<int>> edges_of(static_cast<size_t>(np));
+  for (size_t e = 0; e < pb.edges.size(); ++e) {
+    const int ka = pb.nodeParam(pb.edges[e].first), kb = pb.nodeParam(pb.edges[e].second);
+    for (int k : {ka, kb}) {
+      for (int q = k; q < k + pb.paramCount(k); ++q) edges_of[static_cast<size_t>(q)].push_back(static_cast<int>(e));
+    }
+  }
+  for (auto& list : edges_of) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  const int nt = static_cast<int>(pb.triangles.cols());
+  std::vector<std::vector<int>> tris_of(static_cast<size_t>(np));
+  for (int t = 0; t < nt; ++t) {
+    for (int v = 0; v < 3; ++v) {
+      const int k = pb.nodeParam(pb.triangles(v, t));
+      for (int q = k; q < k + pb.paramCount(k); ++q) tris_of[static_cast<size_t>(q)].push_back(t);
+    }
+  }
+  for (auto& list : tris_of) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  const int nn = with_clearance ? nt : 0;
+  Positions x = pb.place(p);
+  double cost = pb.cost(x, with_clearance);
+  double lambda = 1e-3;
+  const double step = 1e-7;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    const std::vector<std::pair<int, int>> active =
+        with_clearance ? pb.nearPairs(x, 2.0 * pb.clearance) : std::vector<std::pair<int, int>>{};
+    std::vector<std::vector<int>> pairs_of(static_cast<size_t>(np));
+    for (size_t q = 0; q < active.size(); ++q) {
+      std::vector<int> ks;
+      for (int t : {active[q].first, active[q].second}) {
+        for (int v = 0; v < 3; ++v) {
+          const int k = pb.nodeParam(pb.triangles(v, t));
+          for (int q = k; q < k + pb.paramCount(k); ++q) ks.push_back(q);
+        }
+      }
+      std::sort(ks.begin(), ks.end());
+      ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+      for (int k : ks) pairs_of[static_cast<size_t>(k)].push_back(static_cast<int>(q));
+    }
+    const int ne = static_cast<int>(pb.edges.size());
+    const int na = static_cast<int>(active.size());
+    Eigen::VectorXd r(ne + na + nn);
+    for (int e = 0; e < ne; ++e) r[e] = pb.edgeResidual(x, static_cast<size_t>(e));
+    for (int q = 0; q < na; ++q) r[ne + q] = pb.pairResidual(x, active[static_cast<size_t>(q)]);
+    for (int t = 0; t < nn; ++t) r[ne + na + t] = pb.normalResidual(x, t);
+    Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(r.size(), np);
+    for (int k = 0; k < np; ++k) {
+      Eigen::VectorXd pk = p;
+      pk[k] += step;
+      const Positions xk = pb.place(pk);
+      for (int e : edges_of[static_cast<size_t>(k)]) jac(e, k) = (pb.edgeResidual(xk, static_cast<size_t>(e)) - r[e]) / step;
+      for (int q : pairs_of[static_cast<size_t>(k)]) {
+        jac(ne + q, k) = (pb.pairResidual(xk, active[static_cast<size_t>(q)]) - r[ne + q]) / step;
+      }
+      if (nn > 0) {
+        for (int t : tris_of[static_cast<size_t>(k)]) jac(ne + na + t, k) = (pb.normalResidual(xk, t) - r[ne + na + t]) / step;
+      }
+    }
+    const Eigen::MatrixXd jtj = jac.transpose() * jac;
+    const Eigen::VectorXd g = jac.transpose() * r;
+    bool improved = false;
+    while (lambda < 1e10) {
+      Eigen::MatrixXd a = jtj;
+      a.diagonal() += lambda * (jtj.diagonal().array() + 1e-12).matrix();
+      Eigen::VectorXd trial = p - a.ldlt().solve(g);
+      pb.clamp(trial);
+      const Positions xt = pb.place(trial);
+      const double ct = pb.cost(xt, with_clearance);
+      if (ct < cost) {
+        improved = cost - ct > 1e-13 * cost;
+        p = trial;
+        x = xt;
+        cost = ct;
+        lambda = std::max(1e-9, lambda / 3.0);
+        break;
+      }
+      lambda *= 4.0;
+    }
+    if (!improved) break;
+  }
+  return p;
+}
+
+}  // namespace
+
+void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, MemberGeometry& g) {
+  const LensIndex coarse{m.rings, m.nodes_per_ring};
+  const double fr = m.fold.fold_ratio;
+  if (!(fr > 0.0 && fr <= 1.0)) throw ConfigError(m.name + ".fold.fold_ratio", toText(fr), "a value in (0, 1]");
+  const int sides = m.fold.sides;
+  if (sides < 4 || sides % 2 != 0 || sides > coarse.n || (2 * coarse.n) % sides != 0) {
+    throw ConfigError(m.name + ".fold.sides", toText(sides),
+                      "an even number >= 4 dividing 2 x nodes_per_ring (" + toText(2 * coarse.n) + ") at most nodes_per_ring");
+  }
+  const double offset = m.fold.canopy_offset_m;
+  if (!(offset > 0.0)) throw ConfigError(m.name + ".fold.canopy_offset_m", toText(offset), "a positive value [m]");
+  if (!(m.fold.layer_clearance_m > 0.0)) {
+    throw ConfigError(m.name + ".fold.layer_clearance_m", toText(m.fold.layer_clearance_m), "a positive clearance [m]");
+  }
+  const double a = 0.5 * m.aperture_m;
+  const double height = m.fold.max_height_m > 0.0 ? m.fold.max_height_m : o.lens_max_height_m;
+  if (!(height > 2.0 * offset)) {
+    throw ConfigError(m.name + ".fold.max_height_m", toText(height), "a height budget [m] above 2 x canopy_offset_m (" + toText(2.0 * offset) + ")");
+  }
+  // The reflector within [-height/2 + offset, height/2]: its canopy is translated `offset` down.
+  const PleatProblem pb = pleatProblem(m, o, fr * a, -0.5 * height + offset, 0.5 * height);
+  // From the nested accordion (free of intersection, a graph over the rim plane), never accepting
+  // a step that makes two triangles intersect or a face turn over.
+  const Eigen::VectorXd start = accordion(pb, a / coarse.nr);
+  if (!std::isfinite(pb.cost(pb.place(start), true))) {
+    throw ConfigError(m.name + ".fold", "fold_ratio " + toText(fr) + ", sides " + toText(sides) + ", max_height_m " + toText(height),
+                      "a lens_pleat envelope whose nested accordion is free of intersection (raise fold_ratio or max_height_m, "
+                      "or use sides = nodes_per_ring)");
+  }
+  const Eigen::VectorXd solution = solvePleat(pb, start, o.lens_pleat_max_iterations, true);
+  const Positions xc = pb.place(solution);
+  // Refined meshes lie on the folded coarse triangles: node (i, j) of refinement r sits in coarse
+  // cell (i / r, j / r) at the same barycentric coordinates (the refined quads' diagonals run along
+  // the coarse ones), so the refined fold has the coarse fold's clearance.
+  const LensIndex ix{lensRingCount(m), ringNodeCount(m)};
+  const int r = m.refinement;
+  auto coarseNode = [&](int i, int j) { return xc.col(coarse.reflector(i, j)); };
+  auto local = [&](int i, int j) -> Vec3 {
+    if (i == 0) return xc.col(0);
+    const int ci = i / r, cj = j / r;
+    const double u = static_cast<double>(i - ci * r) / r, v = static_cast<double>(j - cj * r) / r;
+    if (ci == coarse.nr) return (1.0 - v) * coarseNode(ci, cj) + v * coarseNode(ci, cj + 1);
+    if (ci == 0) return (1.0 - u) * xc.col(0) + u * ((1.0 - v) * coarseNode(1, cj) + v * coarseNode(1, cj + 1));
+    if (u >= v) return (1.0 - u) * coarseNode(ci, cj) + (u - v) * coarseNode(ci + 1, cj) + v * coarseNode(ci + 1, cj + 1);
+    return (1.0 - v) * coarseNode(ci, cj) + u * coarseNode(ci + 1, cj + 1) + (v - u) * coarseNode(ci, cj + 1);
+  };
+  for (int i = 0; i <= ix.nr; ++i) {
+    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) g.folded.col(ix.reflector(i, j)) = p.toGlobal(local(i, j));
+  }
+  // (1) the canopy nested under the reflector by translation along the axis (METHOD.md 1.3): the
+  // reflector is a graph over the rim plane, so the translate never meets it.
+  for (int i = 0; i < ix.nr; ++i) {
+    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) g.folded.col(ix.canopy(i, j)) = p.toGlobal(local(i, j) - Vec3(0.0, 0.0, offset));
+  }
+}
+
+}  // namespace geometry
+}  // namespace core
+}  // namespace inflatable_deployment
