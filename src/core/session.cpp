@@ -107,8 +107,14 @@ void DeploymentSession::relax() {
       // moves faster again; a group that has never moved (every node fixed) is settled.
       if (kinetic < previous[g]) {
         ++peaks;
-        // back one step, nearer the peak (a peak reset at the later step pumped a tied node's near-limit mode)
-        state_.node_position.middleCols(first, count) = state_.node_position_prev.middleCols(first, count);
+        // Global: back one step, nearer the peak (a peak reset at the later step pumped a tied
+        // node's near-limit mode). Per member: stopped where it is, since taking one member back
+        // a step against the others stretches the ties and contacts between them.
+        if (per_member) {
+          state_.node_position_prev.middleCols(first, count) = state_.node_position.middleCols(first, count);
+        } else {
+          state_.node_position.middleCols(first, count) = state_.node_position_prev.middleCols(first, count);
+        }
         state_.node_velocity.middleCols(first, count).setZero();
         settled[g] = previous[g] < tolerance;
         previous[g] = 0.0;

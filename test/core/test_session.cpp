@@ -78,7 +78,7 @@ TEST(Session, StepAboveTheLimitIsRefused) {
 // energy peaks, so one member's relaxation does not depend on another's. The validation tube
 // (with its tip column) relaxed beside a second tube 1 m away (the same fold, no column, so it
 // vibrates at other frequencies; the same mesh, so the time step and the contact thickness are
-// the same) ends where it ends alone under "member" (to round-off: measured 5.7e-15 m), and
+// the same) ends where it ends alone under "member" (to round-off: measured 7e-14 m), and
 // 0.24 mm away under "global" (of 1.5 mm moved).
 // A fixed 3,000 steps (tolerance 1e-12: no early end), one thread.
 TEST(Session, MemberRelaxationDoesNotDependOnTheOtherMembers) {

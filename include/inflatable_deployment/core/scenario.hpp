@@ -284,10 +284,10 @@ struct IntegratorParams {
   int relaxation_steps = 0;
   /// Relaxation ends when a kinetic-energy peak is below this x the strain energy [-].
   double relaxation_tolerance = 1e-3;
-  /// Kinetic damping's scope: "global" every node stopped at a peak of the whole model's kinetic
-  /// energy; "member" each member's nodes stopped at a peak of that member's own kinetic energy
-  /// (the relaxation of one member then does not depend on how another one vibrates), ending
-  /// when every moving member's last peak is below the tolerance.
+  /// Kinetic damping's scope: "global" every node taken back one step and stopped at a peak of the
+  /// whole model's kinetic energy; "member" each member's nodes stopped where they are at a peak of
+  /// that member's own kinetic energy (one member's relaxation then does not depend on how another
+  /// vibrates), ending when every member that moved has its last peak below the tolerance.
   std::string relaxation_scope = "global";
   /// Time integration (simulator.hpp, implicit.hpp): "explicit" central differences at the stable
   /// step; "implicit" backward Euler at implicit_time_step_s throughout; "auto" explicit, switching
