@@ -50,7 +50,7 @@ class DeploymentSession {
   /// What the initial relaxation did (integrator.relaxation_steps).
   struct Relaxation {
     int steps = 0;            ///< relaxation steps taken
-    int peaks = 0;            ///< kinetic-energy peaks (every node stopped at each)
+    int peaks = 0;            ///< kinetic-energy peaks (global: every node stopped at each; member: summed over the members)
     bool converged = false;   ///< the last peak fell below relaxation_tolerance x strain energy
     double strain_after_j = 0.0;  ///< strain energy of the relaxed configuration [J]
     std::string reason;       ///< pause reason if the relaxation paused

@@ -353,8 +353,11 @@ void buildIae(const Scenario& sc, const FoldOptions& o, Assembly& as) {
   }
   if (lens->fold.pattern == FoldPattern::LensFold || lens->fold.pattern == FoldPattern::LensPleat) {
     const Placement axis = Placement::fromAxis(Vec3::Zero(), Vec3::UnitZ());
-    if (lens->fold.pattern == FoldPattern::LensFold) geometry::foldLens(*lens, o, axis, g_lens);
-    if (lens->fold.pattern == FoldPattern::LensPleat) geometry::pleatLens(*lens, o, axis, g_lens);
+    if (lens->fold.pattern == FoldPattern::LensFold) {
+      geometry::foldLens(*lens, o, axis, g_lens);
+    } else {
+      geometry::pleatLens(*lens, o, axis, g_lens);
+    }
     const double lift = tube_top + o.stowage_clearance_m - g_lens.folded.row(2).minCoeff();
     g_lens.folded.row(2).array() += lift;
   }

@@ -7,8 +7,8 @@
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/fold_primitives.hpp"
-#include "lens_mesh.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
+#include "lens_mesh.hpp"
 
 namespace inflatable_deployment {
 namespace core {

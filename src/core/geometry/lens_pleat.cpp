@@ -131,7 +131,8 @@ struct PleatProblem {
   }
 
   /// Sum of squared residuals over every edge and (with_clearance) every pair closer than the
-  /// clearance; +infinity if two triangles intersect (the solver never accepts such a step).
+  /// clearance and every face steeper than min_normal_z; +infinity if two triangles intersect or
+  /// a face turns over (the solver never accepts such a step).
   double cost(const Positions& x, bool with_clearance) const {
     double s = 0.0;
     for (size_t e = 0; e < edges.size(); ++e) s += std::pow(edgeResidual(x, e), 2);
