@@ -274,8 +274,15 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
   double lambda = 1e-3;
   const double step = 1e-7;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    const std::vector<std::pair<int, int>> active =
-        with_clearance ? pb.nearPairs(x, 2.0 * pb.clearance) : std::vector<std::pair<int, int>>{};
+    // The pairs whose residual or its difference quotient can be non-zero: closer than the
+    // clearance plus what a step of `step` moves a node (at most step x r_max < 1e-6 m). The
+    // others' rows of the Jacobian are exactly zero, so leaving them out changes nothing.
+    std::vector<std::pair<int, int>> active;
+    if (with_clearance) {
+      for (const auto& pr : pb.nearPairs(x, pb.clearance + 1e-6)) {
+        if (pb.distance(x, pr) < pb.clearance + 1e-6) active.push_back(pr);
+      }
+    }
     std::vector<std::vector<int>> pairs_of(static_cast<size_t>(np));
     for (size_t q = 0; q < active.size(); ++q) {
       std::vector<int> ks;
