@@ -253,14 +253,16 @@ TEST(GeometryLens, MaxHeightSetsTheFoldedHeight) {
 // fold.pattern lens_pleat (fold_models.hpp): the nested accordion solved for the least edge
 // strain. At the antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper
 // resolution) measured RMS strain 10.8 %, max 28.5 % (all shortening), against lens_fold's
-// 41.0 % / 44.2 % at the same envelope. Bounds: RMS below 13 % and max below 32 % (the solve's
-// result with a margin), stretch below 0.1 % (its weight is 1000 x shortening's).
+// 41.0 % / 44.2 % at the same envelope; at refinement 2 (sides 48) 12.5 % / 27.3 %. Bounds: RMS
+// below 13 % (14 % refined) and max below 32 % (the solve's result with a margin), stretch below
+// 0.1 % (its weight is 1000 x shortening's).
 TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
   for (int refinement : {1, 2}) {
     MemberParams lens = antennaLens(refinement, "film");
     lens.fold.pattern = FoldPattern::LensPleat;
     lens.fold.fold_ratio = 0.35;
     lens.fold.canopy_offset_m = 0.015;
+    lens.fold.sides = 24 * refinement;  // one pleat per two nodes of a ring
     MemberParams shortened = lens;
     shortened.fold.pattern = FoldPattern::LensFold;
     const Assembly a = buildAssembly(singleMemberScenario(lens));
@@ -269,14 +271,12 @@ TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
     const auto r = foldReports(a, 0.05), rb = foldReports(b, 0.05);
     printFoldReports(std::cout, r);
     printFoldReports(std::cout, rb);
+    EXPECT_LT(r[0].strain.rms, refinement == 1 ? 0.13 : 0.14);
+    EXPECT_LT(r[0].strain.max_abs, 0.32);
+    EXPECT_LT(r[0].strain.max_tensile, 1e-3);
     if (refinement == 1) {
-      EXPECT_LT(r[0].strain.rms, 0.13);
-      EXPECT_LT(r[0].strain.max_abs, 0.32);
-      EXPECT_LT(r[0].strain.max_tensile, 1e-3);
-      EXPECT_LT(r[0].strain.rms, 0.3 * rb[0].strain.rms);
+      EXPECT_LT(r[0].strain.rms, 0.3 * rb[0].strain.rms);  // lens_fold at 0.35 is not valid refined
     }
-    // Refined, the mesh is mapped onto the solved coarse triangles: their affine maps shorten the
-    // coarse edges but stretch other directions (measured at r = 2: RMS 12.1 %, max stretch 20 %).
     EXPECT_LE(r[0].folded_envelope.radius_m, 0.35 * 3.0 + 1e-9);
     EXPECT_LE(r[0].folded_envelope.height_m, 0.45 + 1e-9);
     // Graph over the rim plane with every reflector face's n_z >= 0.02, the canopy its translate

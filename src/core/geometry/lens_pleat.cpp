@@ -19,7 +19,7 @@ namespace geometry {
 
 namespace {
 
-/// The reflector at the member's own rings x nodes_per_ring (refinement 1), in member-local
+/// The reflector at the member's own resolution (rings x nodes per ring, refined), in member-local
 /// coordinates, with the pleat's unknowns: the apex height, then per ring i = 1..nr and per
 /// azimuth class c = j mod period (one period = two polygon sides) a radius and a height.
 struct PleatProblem {
@@ -151,10 +151,8 @@ struct PleatProblem {
 };
 
 PleatProblem pleatProblem(const MemberParams& m, const FoldOptions& o, double r_max, double z_min, double z_max) {
-  MemberParams coarse = m;
-  coarse.refinement = 1;
-  const MemberGeometry g = lensUnstressed(coarse, Placement{});
-  const LensIndex ix{lensRingCount(coarse), ringNodeCount(coarse)};
+  const MemberGeometry g = lensUnstressed(m, Placement{});
+  const LensIndex ix{lensRingCount(m), ringNodeCount(m)};
   PleatProblem pb;
   pb.nr = ix.nr;
   pb.n = ix.n;
@@ -343,13 +341,14 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
 }  // namespace
 
 void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, MemberGeometry& g) {
-  const LensIndex coarse{m.rings, m.nodes_per_ring};
+  const LensIndex ix{lensRingCount(m), ringNodeCount(m)};
   const double fr = m.fold.fold_ratio;
   if (!(fr > 0.0 && fr <= 1.0)) throw ConfigError(m.name + ".fold.fold_ratio", toText(fr), "a value in (0, 1]");
   const int sides = m.fold.sides;
-  if (sides < 4 || sides % 2 != 0 || sides > coarse.n || (2 * coarse.n) % sides != 0) {
+  if (sides < 4 || sides % 2 != 0 || sides > ix.n || (2 * ix.n) % sides != 0) {
     throw ConfigError(m.name + ".fold.sides", toText(sides),
-                      "an even number >= 4 dividing 2 x nodes_per_ring (" + toText(2 * coarse.n) + ") at most nodes_per_ring");
+                      "an even number >= 4 dividing 2 x the ring's " + toText(ix.n) + " nodes (nodes_per_ring x refinement), at most " +
+                          toText(ix.n));
   }
   const double offset = m.fold.canopy_offset_m;
   if (!(offset > 0.0)) throw ConfigError(m.name + ".fold.canopy_offset_m", toText(offset), "a positive value [m]");
@@ -365,36 +364,25 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   const PleatProblem pb = pleatProblem(m, o, fr * a, -0.5 * height + offset, 0.5 * height);
   // From the nested accordion (free of intersection, a graph over the rim plane), never accepting
   // a step that makes two triangles intersect or a face turn over.
-  const Eigen::VectorXd start = accordion(pb, a / coarse.nr);
+  const Eigen::VectorXd start = accordion(pb, a / ix.nr);
   if (!std::isfinite(pb.cost(pb.place(start), true))) {
     throw ConfigError(m.name + ".fold", "fold_ratio " + toText(fr) + ", sides " + toText(sides) + ", max_height_m " + toText(height),
                       "a lens_pleat envelope whose nested accordion is free of intersection (raise fold_ratio or max_height_m, "
                       "or use sides = nodes_per_ring)");
   }
   const Eigen::VectorXd solution = solvePleat(pb, start, o.lens_pleat_max_iterations, true);
-  const Positions xc = pb.place(solution);
-  // Refined meshes lie on the folded coarse triangles: node (i, j) of refinement r sits in coarse
-  // cell (i / r, j / r) at the same barycentric coordinates (the refined quads' diagonals run along
-  // the coarse ones), so the refined fold has the coarse fold's clearance.
-  const LensIndex ix{lensRingCount(m), ringNodeCount(m)};
-  const int r = m.refinement;
-  auto coarseNode = [&](int i, int j) { return xc.col(coarse.reflector(i, j)); };
-  auto local = [&](int i, int j) -> Vec3 {
-    if (i == 0) return xc.col(0);
-    const int ci = i / r, cj = j / r;
-    const double u = static_cast<double>(i - ci * r) / r, v = static_cast<double>(j - cj * r) / r;
-    if (ci == coarse.nr) return (1.0 - v) * coarseNode(ci, cj) + v * coarseNode(ci, cj + 1);
-    if (ci == 0) return (1.0 - u) * xc.col(0) + u * ((1.0 - v) * coarseNode(1, cj) + v * coarseNode(1, cj + 1));
-    if (u >= v) return (1.0 - u) * coarseNode(ci, cj) + (u - v) * coarseNode(ci + 1, cj) + v * coarseNode(ci + 1, cj + 1);
-    return (1.0 - v) * coarseNode(ci, cj) + u * coarseNode(ci + 1, cj + 1) + (v - u) * coarseNode(ci, cj + 1);
-  };
+  // The mesh itself is solved (refined meshes too: mapped onto a coarse fold, the affine maps of
+  // its shortened triangles stretched other directions, by up to 20 % at refinement 2).
+  const Positions x = pb.place(solution);
   for (int i = 0; i <= ix.nr; ++i) {
-    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) g.folded.col(ix.reflector(i, j)) = p.toGlobal(local(i, j));
+    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) g.folded.col(ix.reflector(i, j)) = p.toGlobal(x.col(ix.reflector(i, j)));
   }
   // (1) the canopy nested under the reflector by translation along the axis (METHOD.md 1.3): the
   // reflector is a graph over the rim plane, so the translate never meets it.
   for (int i = 0; i < ix.nr; ++i) {
-    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) g.folded.col(ix.canopy(i, j)) = p.toGlobal(local(i, j) - Vec3(0.0, 0.0, offset));
+    for (int j = 0; j < (i == 0 ? 1 : ix.n); ++j) {
+      g.folded.col(ix.canopy(i, j)) = p.toGlobal(x.col(ix.reflector(i, j)) - Vec3(0.0, 0.0, offset));
+    }
   }
 }
 

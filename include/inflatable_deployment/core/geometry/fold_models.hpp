@@ -67,9 +67,10 @@
 ///     written: the canopy is its mirror image translated canopy_offset_m down the axis (an
 ///     isometry of the reflector: the canopy's strains are the reflector's), clear of every
 ///     reflector face by canopy_offset_m x lens_pleat_min_normal_z.
-///   Refined meshes lie on the solved coarse triangles (same clearance). Antenna (fold_ratio 0.35,
-///   canopy 15 mm under): RMS strain 10.8 %, max 28 %, no stretch, 0.30 mm between layers, against
-///   lens_fold's 39.8 % / 44 %.
+///   The member's own mesh is solved, refined or not (sides = nodes per ring keeps one pleat per
+///   two nodes). Antenna (fold_ratio 0.35, canopy 15 mm under): RMS strain 10.8 %, max 28 %, no
+///   stretch, 0.30 mm between layers, against lens_fold's 39.8 % / 44 %; at refinement 2 with
+///   sides 48, 12.5 % / 27 %, no stretch.
 
 #include <string>
 #include <vector>
