@@ -96,7 +96,6 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   const int num_triangles = static_cast<int>(triangles_.cols());
   box_lower_.resize(3, num_triangles);
   box_upper_.resize(3, num_triangles);
-  triangle_normal_.resize(3, num_triangles);
   triangle_plane_.resize(4, num_triangles);
   if (parameters_.edge_edge) {
     edges_ = uniqueEdges(triangles_);
@@ -196,7 +195,6 @@ void ContactTerm::updateBoxes(const Positions& x) {
     // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
     const Vec3 area_normal = (b - a).cross(c - a);
     const Vec3 normal = area_normal / area_normal.norm();
-    triangle_normal_.col(t) = normal;
     triangle_plane_.col(t) << normal, normal.dot(a);
   });
   // The pass's pre-test computes n . x_a - n . x_i instead of n . (x_a - x_i). Both are within
@@ -256,7 +254,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
           const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
           // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
           // outside the inflated box; then the full narrow phase.
-          if (!(std::abs(triangle_normal_.col(t).dot(x_a - x.col(i))) < band)) return;
+          if (!(std::abs(triangle_plane_.col(t).head<3>().dot(x_a - x.col(i))) < band)) return;
           if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
           NodeTriangleProximity p;
           if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;

@@ -193,9 +193,8 @@ class ContactTerm : public ForceTerm {
   Eigen::Matrix2Xi edges_;         ///< 2 x num_edges
   Eigen::Matrix3Xd box_lower_;     ///< [m] 3 x num_triangles, inflated by the band
   Eigen::Matrix3Xd box_upper_;
-  Eigen::Matrix3Xd triangle_normal_; ///< unit normals of the step [-] 3 x num_triangles
-  /// Per triangle of the step: its unit normal and the plane offset n . x_i, one column of 4
-  /// (the node-triangle pass's quick rejection reads one contiguous column per listed pair).
+  /// Per triangle of the step: its unit normal [-] and the plane offset n . x_i [m], one column of
+  /// 4 (the node-triangle pass's quick rejection reads one contiguous column per listed pair).
   Eigen::Matrix4Xd triangle_plane_;
   double plane_test_margin_ = 0.0;  ///< bound of that offset form's round-off against n . (x_a - x_i) [m]
   ProximityList list_;             ///< node-triangle pairs near enough to matter (shared with filter_)
