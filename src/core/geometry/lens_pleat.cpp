@@ -64,8 +64,8 @@ struct PleatProblem {
   }
 
   /// Green strain, weighted by tension_weight when stretched (blended over |eps| ~ 3e-3 so that
-  /// the residual stays smooth for the solver: at 1e-3 Levenberg-Marquardt crawled, 400
-  /// iterations without converging; at 3e-3 it converges in about 60).
+  /// the residual stays smooth for the solver; session 8, with a weight of 10: at 1e-3
+  /// Levenberg-Marquardt crawled, 400 iterations without converging, at 3e-3 about 60).
   double edgeResidual(const Positions& x, size_t e) const {
     const double l2 = (x.col(edges[e].first) - x.col(edges[e].second)).squaredNorm();
     const double eps = 0.5 * (l2 - rest_length2[e]) / rest_length2[e];
@@ -88,10 +88,9 @@ struct PleatProblem {
     return ((k - 1) / kPerNode) % period == 0 ? 0.0 : azimuth_slack * 2.0 * kPi / n;
   }
 
-  double pairResidual(const Positions& x, const std::pair<int, int>& pr) const {
-    const double d = distance(x, pr);
-    return d < clearance ? clearance_weight * (clearance - d) / clearance : 0.0;
-  }
+  /// The clearance barrier's residual at distance d between two non-adjacent triangles.
+  double clearanceResidual(double d) const { return d < clearance ? clearance_weight * (clearance - d) / clearance : 0.0; }
+  double pairResidual(const Positions& x, const std::pair<int, int>& pr) const { return clearanceResidual(distance(x, pr)); }
 
   /// The reflector stays a graph over the rim plane with every face at most acos(min_normal_z)
   /// from it, so the canopy, translated canopy_offset_m down the axis, is at least
@@ -130,13 +129,12 @@ struct PleatProblem {
     return out;
   }
 
-  /// Sum of squared residuals over every edge and (with_clearance) every pair closer than the
-  /// clearance and every face steeper than min_normal_z; +infinity if two triangles intersect or
-  /// a face turns over (the solver never accepts such a step).
-  double cost(const Positions& x, bool with_clearance) const {
+  /// Sum of squared residuals over every edge, every face steeper than min_normal_z and every
+  /// pair closer than the clearance; +infinity if two triangles intersect or a face turns over
+  /// (the solver never accepts such a step).
+  double cost(const Positions& x) const {
     double s = 0.0;
     for (size_t e = 0; e < edges.size(); ++e) s += std::pow(edgeResidual(x, e), 2);
-    if (!with_clearance) return s;
     for (int t = 0; t < triangles.cols(); ++t) {
       if (!(normalZ(x, t) > 0.0)) return std::numeric_limits<double>::infinity();
       s += std::pow(normalResidual(x, t), 2);
@@ -144,7 +142,7 @@ struct PleatProblem {
     for (const auto& pr : nearPairs(x, clearance)) {
       const double d = distance(x, pr);
       if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-      if (d < clearance) s += std::pow(clearance_weight * (clearance - d) / clearance, 2);
+      s += std::pow(clearanceResidual(d), 2);
     }
     return s;
   }
@@ -241,34 +239,30 @@ Eigen::VectorXd accordion(const PleatProblem& pb, double ring_spacing) {
 
 /// Levenberg-Marquardt on the edge-strain and clearance residuals, the Jacobian by forward
 /// differences over the residuals each unknown touches (its nodes' edges and near pairs).
-Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_iterations, bool with_clearance) {
+Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_iterations) {
   const int np = pb.numParams();
-  std::vector<std::vector<int>> edges_of(static_cast<size_t>(np));
-  for (size_t e = 0; e < pb.edges.size(); ++e) {
-    const int ka = pb.nodeParam(pb.edges[e].first), kb = pb.nodeParam(pb.edges[e].second);
-    for (int k : {ka, kb}) {
-      for (int q = k; q < k + pb.paramCount(k); ++q) edges_of[static_cast<size_t>(q)].push_back(static_cast<int>(e));
+  // For each unknown, the residuals (edges, faces, pairs) whose nodes it moves, in increasing
+  // order and once each.
+  auto byUnknown = [&](int count, const auto& nodesOf) {
+    std::vector<std::vector<int>> of(static_cast<size_t>(np));
+    for (int item = 0; item < count; ++item) {
+      for (int node : nodesOf(item)) {
+        const int k = pb.nodeParam(node);
+        for (int q = k; q < k + pb.paramCount(k); ++q) of[static_cast<size_t>(q)].push_back(item);
+      }
     }
-  }
-  for (auto& list : edges_of) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  const int nt = static_cast<int>(pb.triangles.cols());
-  std::vector<std::vector<int>> tris_of(static_cast<size_t>(np));
-  for (int t = 0; t < nt; ++t) {
-    for (int v = 0; v < 3; ++v) {
-      const int k = pb.nodeParam(pb.triangles(v, t));
-      for (int q = k; q < k + pb.paramCount(k); ++q) tris_of[static_cast<size_t>(q)].push_back(t);
-    }
-  }
-  for (auto& list : tris_of) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  const int nn = with_clearance ? nt : 0;
+    for (auto& list : of) list.erase(std::unique(list.begin(), list.end()), list.end());  // pushed in item order
+    return of;
+  };
+  const int ne = static_cast<int>(pb.edges.size());
+  const int nn = static_cast<int>(pb.triangles.cols());
+  const auto triangleNodes = [&](int t) { return std::array<int, 3>{pb.triangles(0, t), pb.triangles(1, t), pb.triangles(2, t)}; };
+  const std::vector<std::vector<int>> edges_of = byUnknown(ne, [&](int e) {
+    return std::array<int, 2>{pb.edges[static_cast<size_t>(e)].first, pb.edges[static_cast<size_t>(e)].second};
+  });
+  const std::vector<std::vector<int>> tris_of = byUnknown(nn, triangleNodes);
   Positions x = pb.place(p);
-  double cost = pb.cost(x, with_clearance);
+  double cost = pb.cost(x);
   double lambda = 1e-3;
   const double step = 1e-7;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
@@ -276,26 +270,14 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
     // clearance plus what a step of `step` moves a node (at most step x r_max < 1e-6 m). The
     // others' rows of the Jacobian are exactly zero, so leaving them out changes nothing.
     std::vector<std::pair<int, int>> active;
-    if (with_clearance) {
-      for (const auto& pr : pb.nearPairs(x, pb.clearance + 1e-6)) {
-        if (pb.distance(x, pr) < pb.clearance + 1e-6) active.push_back(pr);
-      }
+    for (const auto& pr : pb.nearPairs(x, pb.clearance + 1e-6)) {
+      if (pb.distance(x, pr) < pb.clearance + 1e-6) active.push_back(pr);
     }
-    std::vector<std::vector<int>> pairs_of(static_cast<size_t>(np));
-    for (size_t q = 0; q < active.size(); ++q) {
-      std::vector<int> ks;
-      for (int t : {active[q].first, active[q].second}) {
-        for (int v = 0; v < 3; ++v) {
-          const int k = pb.nodeParam(pb.triangles(v, t));
-          for (int q = k; q < k + pb.paramCount(k); ++q) ks.push_back(q);
-        }
-      }
-      std::sort(ks.begin(), ks.end());
-      ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
-      for (int k : ks) pairs_of[static_cast<size_t>(k)].push_back(static_cast<int>(q));
-    }
-    const int ne = static_cast<int>(pb.edges.size());
     const int na = static_cast<int>(active.size());
+    const std::vector<std::vector<int>> pairs_of = byUnknown(na, [&](int q) {
+      const std::array<int, 3> a = triangleNodes(active[static_cast<size_t>(q)].first), b = triangleNodes(active[static_cast<size_t>(q)].second);
+      return std::array<int, 6>{a[0], a[1], a[2], b[0], b[1], b[2]};
+    });
     Eigen::VectorXd r(ne + na + nn);
     for (int e = 0; e < ne; ++e) r[e] = pb.edgeResidual(x, static_cast<size_t>(e));
     for (int q = 0; q < na; ++q) r[ne + q] = pb.pairResidual(x, active[static_cast<size_t>(q)]);
@@ -309,9 +291,7 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
       for (int q : pairs_of[static_cast<size_t>(k)]) {
         jac(ne + q, k) = (pb.pairResidual(xk, active[static_cast<size_t>(q)]) - r[ne + q]) / step;
       }
-      if (nn > 0) {
-        for (int t : tris_of[static_cast<size_t>(k)]) jac(ne + na + t, k) = (pb.normalResidual(xk, t) - r[ne + na + t]) / step;
-      }
+      for (int t : tris_of[static_cast<size_t>(k)]) jac(ne + na + t, k) = (pb.normalResidual(xk, t) - r[ne + na + t]) / step;
     }
     const Eigen::MatrixXd jtj = jac.transpose() * jac;
     const Eigen::VectorXd g = jac.transpose() * r;
@@ -322,7 +302,7 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
       Eigen::VectorXd trial = p - a.ldlt().solve(g);
       pb.clamp(trial);
       const Positions xt = pb.place(trial);
-      const double ct = pb.cost(xt, with_clearance);
+      const double ct = pb.cost(xt);
       if (ct < cost) {
         improved = cost - ct > 1e-13 * cost;
         p = trial;
@@ -365,12 +345,12 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   // From the nested accordion (free of intersection, a graph over the rim plane), never accepting
   // a step that makes two triangles intersect or a face turn over.
   const Eigen::VectorXd start = accordion(pb, a / ix.nr);
-  if (!std::isfinite(pb.cost(pb.place(start), true))) {
+  if (!std::isfinite(pb.cost(pb.place(start)))) {
     throw ConfigError(m.name + ".fold", "fold_ratio " + toText(fr) + ", sides " + toText(sides) + ", max_height_m " + toText(height),
                       "a lens_pleat envelope whose nested accordion is free of intersection (raise fold_ratio or max_height_m, "
                       "or use sides = nodes_per_ring)");
   }
-  const Eigen::VectorXd solution = solvePleat(pb, start, o.lens_pleat_max_iterations, true);
+  const Eigen::VectorXd solution = solvePleat(pb, start, o.lens_pleat_max_iterations);
   // The mesh itself is solved (refined meshes too: mapped onto a coarse fold, the affine maps of
   // its shortened triangles stretched other directions, by up to 20 % at refinement 2).
   const Positions x = pb.place(solution);
