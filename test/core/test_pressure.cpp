@@ -228,19 +228,43 @@ TEST(Pressure, PressureWorkEqualsGasEnergyRemoved) {
               work / expected - 1.0);
 }
 
-TEST(Pressure, CompartmentClampedAtItsMinimumVolumeCarriesNoLoad) {
-  const Cylinder cylinder = makeCylinder(0.05, 0.3);
-  GasModel gas = modelOf(cylinder.compartment, 0.0);
+// METHOD.md 4: every triangle of a compartment carries (P - P_amb) A n. The volume floor of 3 is
+// the gas's (P = m R T / V stays finite when a compartment is folded flat), not the membrane's: a
+// flat segment with gas in it is pushed open. (Until session 11 a clamped compartment carried no
+// load; a flat middle segment of an antenna tube then stayed flat at 24 kPa, a conduit between
+// its inflated neighbours, docs/VALIDATION.md 3.)
+TEST(Pressure, CompartmentClampedAtItsMinimumVolumeKeepsItsLoad) {
+  const Cylinder round = makeCylinder(0.05, 0.3);
+  Cylinder flat = round;
+  for (int i = 0; i < flat.x.cols(); ++i) flat.x(1, i) *= 1e-6;  // folded flat: V = 1e-6 V_round
+  const double v_round = compartmentVolume(round.compartment, round.x);
+  GasModel gas = modelOf(flat.compartment, 0.0);
   gas.initial_pressure_pa = 1e5;
-  gas.compartments[0].minimum_volume_m3 = 10.0;  // far above the real volume: clamped
+  gas.compartments[0].minimum_volume_m3 = 1e-4 * v_round;
+  ASSERT_LT(compartmentVolume(flat.compartment, flat.x), 1e-5 * v_round);
   PressureTerm term(gas);
   Model model;
   State state;
-  state.node_position = cylinder.x;
+  state.node_position = flat.x;
   StepContext ctx{model, state, 0.0, 1e-6};
   term.prepare(ctx);
-  Forces f = Forces::Zero(3, cylinder.x.cols());
+  EXPECT_EQ(state.compartment_volume[0], 1e-4 * v_round);  // the gas sees the floor
+  const double gauge = state.compartment_pressure[0];
+  ASSERT_GT(gauge, 0.0);
+  Forces f = Forces::Zero(3, flat.x.cols());
   term.compute(ctx, f);
-  EXPECT_GT(state.compartment_pressure[0], 0.0);
-  EXPECT_EQ(f.cwiseAbs().maxCoeff(), 0.0);
+  // The load is P dV/dx of the flat surface itself, to round-off ...
+  Forces gradient = Forces::Zero(3, flat.x.cols());
+  addVolumeGradient(flat.compartment, flat.x, 1.0, gradient);
+  EXPECT_LE((f - gauge * gradient).cwiseAbs().maxCoeff(), 1e-12 * gauge * gradient.cwiseAbs().maxCoeff());
+  // ... and it opens the section: the two layers are pushed apart (y of each node away from the
+  // mid-plane), the rate of volume change under the load f . dV/dx is positive.
+  EXPECT_GT(gradient.cwiseAbs().maxCoeff(), 0.0);
+  for (int i = 0; i < flat.x.cols(); ++i) {
+    const double side = round.x(1, i);
+    if (std::abs(side) > 1e-3) {
+      EXPECT_GT(f(1, i) * side, 0.0) << "node " << i;
+    }
+  }
+  EXPECT_GT((f.array() * gradient.array()).sum(), 0.0);
 }

@@ -81,11 +81,6 @@ double PressureTerm::compute(StepContext& ctx, Forces& force) {
       load_gauge_pa_[j] = state.compartment_pressure[j] - gas_.ambient_pressure_pa;
     }
   }
-  // A compartment clamped at its minimum volume (folded flat) has dV_eff/dx = 0: no load, so the
-  // pressure never does work the gas equation does not remove.
-  for (size_t j = 0; j < gas_.compartments.size(); ++j) {
-    if (state.compartment_volume[j] <= gas_.compartments[j].minimum_volume_m3) load_gauge_pa_[j] = 0.0;
-  }
   addPressureForces(gas_, state.node_position, load_gauge_pa_, force);
   return 0.0;
 }

@@ -13,8 +13,12 @@
 ///   valve commands and the queued ones, apply the passage law, remember P(t), advance the gas
 ///   over dt by RK4 (advanceGas) with V(t) and dV/dt of the previous step.
 /// - compute(): pressure forces at x(t) with P(t) (start-of-step pressures, consistent with the
-///   central-difference work integral f(t) . (x(t+dt) - x(t-dt)) / 2). A compartment clamped at
-///   its minimum volume carries no load (the gradient of max(V, V_min) is 0 there).
+///   central-difference work integral f(t) . (x(t+dt) - x(t-dt)) / 2). A compartment at its
+///   minimum volume keeps its load, as every compartment: the floor is the gas's (P = m R T / V
+///   stays finite when it is folded flat), and the membrane of a flat segment with gas in it is
+///   pushed open. While the gas sees the floor it does not pay for that work: at most
+///   (P - P_amb) (V_min - V) each time a compartment opens through it, 0.05 J for a flat tube
+///   segment of the antenna at 23.6 kPa (the structural balance books the work as always).
 /// - finish(): volumes V(t + dt) from the new positions, dV/dt = (V(t+dt) - V(t)) / dt, P, T.
 ///   The gas step followed V(t) + dV/dt_prev dt; the O(dt^2) gap to the measured V(t + dt) is
 ///   closed isentropically (U *= (V_predicted / V_measured)^(k-1)), so the gas does exactly the
