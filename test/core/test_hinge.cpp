@@ -2,6 +2,7 @@
 // zero-net-force nodal forces with the exact torque, and the HingeTerm on a folded tube.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -98,6 +99,36 @@ TEST(HingeMoment, SmallAngleSlopeMatchesTheFormula) {
       kPi * dp * std::pow(kR, 3) * (1.0 - std::exp(-kC * kE * kT / (dp * kR) * std::tan(theta / 2.0)));
   EXPECT_NEAR(hingeMoment(dp, kR, kE, kT, theta, kC), expected, 1e-13 * expected);
   std::printf("[ figures  ] hinge small-angle slope c pi E t r^2 / 2 = %.6e N m/rad\n", slope);
+}
+
+// The closed-form inverse agrees with the decomposition on well-conditioned tensors (a tube
+// segment's: condition up to about 1e3) and defers to it on singular ones (collinear nodes, where
+// the least-squares solution has no component along the line).
+TEST(HingeForces, InertiaSolveMatchesTheDecompositionAndHandlesCollinearNodes) {
+  const Vec3 torque(0.3, -0.7, 0.2);
+  for (int k = 0; k < 50; ++k) {
+    Mat3 inertia = Mat3::Zero();
+    for (int i = 0; i < 8; ++i) {
+      const Vec3 r = Vec3(std::sin(1.7 * i + k), std::cos(0.9 * i + 0.3 * k), 0.5 * std::sin(2.3 * i + 1.0 + k)).cwiseProduct(
+          Vec3(1.0, 0.1 + 0.02 * k, 1.0 + 0.1 * k));
+      inertia += (1.0 + 0.3 * i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+    }
+    const Vec3 expected = inertia.completeOrthogonalDecomposition().solve(torque);
+    const Eigen::SelfAdjointEigenSolver<Mat3> eigen(inertia);
+    const double condition = eigen.eigenvalues().maxCoeff() / eigen.eigenvalues().minCoeff();
+    EXPECT_LT((solveInertia(inertia, torque) - expected).norm(), 1e-13 * condition * expected.norm()) << k;
+  }
+  // Nodes on a line along z: I = diag(s, s, 0), singular.
+  Mat3 line = Mat3::Zero();
+  for (int i = 0; i < 5; ++i) {
+    const Vec3 r(0.0, 0.0, 0.1 * (i - 2));
+    line += r.squaredNorm() * Mat3::Identity() - r * r.transpose();
+  }
+  const Vec3 alpha = solveInertia(line, torque);
+  ASSERT_TRUE(alpha.allFinite());
+  EXPECT_NEAR(alpha.z(), 0.0, 1e-12);
+  EXPECT_NEAR(alpha.x(), torque.x() / line(0, 0), 1e-12 * std::abs(alpha.x()));
+  EXPECT_NEAR(alpha.y(), torque.y() / line(1, 1), 1e-12 * std::abs(alpha.y()));
 }
 
 TEST(HingeForces, ZeroNetForceAndExactTorque) {

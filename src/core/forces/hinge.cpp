@@ -28,6 +28,27 @@ HingeGeometry hingeGeometry(const Hinge& hinge, const Positions& x) {
   return g;
 }
 
+Vec3 solveInertia(const Mat3& inertia, const Vec3& torque) {
+  // Symmetric: the cofactors of the upper triangle are the adjugate.
+  const double a = inertia(0, 0), b = inertia(0, 1), c = inertia(0, 2), d = inertia(1, 1), e = inertia(1, 2),
+               f = inertia(2, 2);
+  const double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
+  const double c11 = a * f - c * c, c12 = b * c - a * e, c22 = a * d - b * b;
+  const double det = a * c00 + b * c01 + c * c02;
+  const double trace = a + d + f;
+  // det = l1 l2 l3 with l2, l3 <= trace, so l_min >= det / trace^2: det > kRelativeDeterminant
+  // trace^3 bounds the condition number by 1 / kRelativeDeterminant (round-off of the cofactor
+  // form about 1e6 eps). Otherwise the least-squares solve (collinear or coincident nodes). An
+  // antenna tube segment: det / trace^3 about 1e-3.
+  constexpr double kRelativeDeterminant = 1e-6;
+  if (trace > 0.0 && det > kRelativeDeterminant * trace * trace * trace) {
+    return Vec3(c00 * torque.x() + c01 * torque.y() + c02 * torque.z(), c01 * torque.x() + c11 * torque.y() + c12 * torque.z(),
+                c02 * torque.x() + c12 * torque.y() + c22 * torque.z()) /
+           det;
+  }
+  return inertia.completeOrthogonalDecomposition().solve(torque);
+}
+
 void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Eigen::VectorXd& node_mass,
                             const Vec3& torque, Forces& out) {
   // Centre of mass and inertia tensor about it.
@@ -45,7 +66,7 @@ void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Ei
     inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
   }
   // Angular acceleration of the segment as a rigid body, then f_i = m_i alpha x r_i.
-  const Vec3 alpha = inertia.completeOrthogonalDecomposition().solve(torque);
+  const Vec3 alpha = solveInertia(inertia, torque);
   for (int i : nodes) out.col(i) += node_mass(i) * alpha.cross(x.col(i) - com);
 }
 
@@ -58,7 +79,7 @@ void addTorqueAboutPivot(const IndexList& nodes, const IndexList& reaction, cons
     inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
   }
   if (!(inertia.trace() > 0.0)) return;
-  const Vec3 alpha = inertia.completeOrthogonalDecomposition().solve(torque);
+  const Vec3 alpha = solveInertia(inertia, torque);
   Vec3 net = Vec3::Zero();
   for (int i : nodes) {
     const Vec3 f = node_mass(i) * alpha.cross(x.col(i) - pivot);

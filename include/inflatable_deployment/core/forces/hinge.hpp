@@ -35,6 +35,12 @@ struct HingeGeometry {
 };
 HingeGeometry hingeGeometry(const Hinge& hinge, const Positions& x);
 
+/// alpha = I^-1 torque for a segment's inertia tensor I (symmetric, positive semi-definite):
+/// by cofactors when I is well conditioned (det I > 1e-6 trace(I)^3, so a condition number
+/// below 1e6), else the least-squares solution of a complete orthogonal decomposition (collinear
+/// or coincident nodes). The decomposition took most of the hinge term's time.
+Vec3 solveInertia(const Mat3& inertia, const Vec3& torque);
+
 /// Adds f_i = m_i alpha x (x_i - c) to `out` for the given nodes, alpha = I^-1 torque about the
 /// nodes' centre of mass c (masses m_i [kg] indexed by node). Net force 0, net torque `torque`.
 /// Does nothing if the nodes have no mass; a singular inertia (collinear nodes) is inverted in
