@@ -257,6 +257,7 @@ void IntegratorParams::validate(const std::string& key) const {
   requireNonNegative(key + ".implicit_time_step_s", implicit_time_step_s, "[s] (0 = 20 x the explicit step)");
   requirePositive(key + ".implicit_below_kinetic_ratio", implicit_below_kinetic_ratio, "[-]");
   if (implicit_dwell_steps < 1) throw ConfigError(key + ".implicit_dwell_steps", toText(implicit_dwell_steps), "an integer >= 1");
+  requireNonNegative(key + ".implicit_after_s", implicit_after_s, "[s] (0 = from the start)");
   if (implicit_newton_iterations < 1 || implicit_newton_iterations > 100) {
     throw ConfigError(key + ".implicit_newton_iterations", toText(implicit_newton_iterations), "an integer in [1, 100]");
   }

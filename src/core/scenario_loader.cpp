@@ -347,6 +347,7 @@ Scenario convert(const YAML::Node& root) {
     i.get("implicit_time_step_s", s.integrator.implicit_time_step_s);
     i.get("implicit_below_kinetic_ratio", s.integrator.implicit_below_kinetic_ratio);
     i.get("implicit_dwell_steps", s.integrator.implicit_dwell_steps);
+    i.get("implicit_after_s", s.integrator.implicit_after_s);
     i.get("implicit_newton_iterations", s.integrator.implicit_newton_iterations);
     i.get("implicit_tolerance", s.integrator.implicit_tolerance);
     i.get("implicit_jacobian_reuse", s.integrator.implicit_jacobian_reuse);

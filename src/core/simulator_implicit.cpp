@@ -54,7 +54,8 @@ void Simulator::chooseMode(State& state) {
   const double strain = std::max(state.energy.strain, 0.0);
   const double kinetic = state.energy.kinetic;
   if (!implicit_mode_) {
-    quiet_steps_ = kinetic < p.implicit_below_kinetic_ratio * strain ? quiet_steps_ + 1 : 0;
+    const bool quiet = state.time_s >= p.implicit_after_s && kinetic < p.implicit_below_kinetic_ratio * strain;
+    quiet_steps_ = quiet ? quiet_steps_ + 1 : 0;
     if (quiet_steps_ >= p.implicit_dwell_steps) {
       setMode(state, true);
       ++state.integrator.switches;

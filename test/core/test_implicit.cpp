@@ -271,6 +271,44 @@ TEST(Implicit, AutoSwitchesWhileQuasiStaticAndBackWhenLoaded) {
   EXPECT_NEAR(state.node_position(2, sheet.centre), x(2, sheet.centre), 1e-6 * std::abs(x(2, sheet.centre)));
 }
 
+TEST(Implicit, AutoWaitsForItsStartTime) {
+  // integrator.implicit_after_s: the loaded sheet is quiet after about 0.02 s, but "auto" counts
+  // its quiet steps only from 0.05 s, so it switches one dwell later, and still ends at the
+  // static solution.
+  LoadedSheet sheet = loadedSheet("auto", 50.0);
+  Scenario s = sheet.model->scenario;
+  s.integrator.implicit_dwell_steps = 100;
+  const double after = 0.05;
+  s.integrator.implicit_after_s = after;
+  sheet.model = std::make_shared<const Model>(buildModel(s, sheet.model->assembly));
+  const Positions x = newtonSolution(*sheet.model, sheet.centre, sheet.load);
+  Simulator sim(sheet.model);
+  sim.addTerm(std::make_unique<PointLoad>(sheet.centre, Vec3(0, 0, sheet.load)));
+  State state;
+  sim.reset(state);
+  double first_implicit = -1.0;
+  long long explicit_steps_after = 0;
+  while (state.time_s < 0.1) {
+    const bool before = state.time_s < after;
+    ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+    if (before) {
+      ASSERT_FALSE(state.integrator.implicit) << "switched at t = " << state.time_s;
+    } else if (!state.integrator.implicit) {
+      ++explicit_steps_after;
+    }
+    if (state.integrator.implicit && first_implicit < 0.0) first_implicit = state.time_s;
+  }
+  std::printf("first backward-Euler step at t = %.5f s, %lld explicit steps after %.2f s; deflection %.9g against Newton %.9g\n",
+              first_implicit, explicit_steps_after, after, state.node_position(2, sheet.centre), x(2, sheet.centre));
+  EXPECT_GE(first_implicit, after);
+  // The dwell counted from 0.05 s: the 100th quiet step is already a backward-Euler one.
+  EXPECT_EQ(explicit_steps_after, s.integrator.implicit_dwell_steps - 1);
+  EXPECT_EQ(state.integrator.switches, 1);
+  EXPECT_NEAR(state.node_position(2, sheet.centre), x(2, sheet.centre), 1e-6 * std::abs(x(2, sheet.centre)));
+  s.integrator.implicit_after_s = -1.0;
+  EXPECT_EQ(config_error_fixtures::configErrorKey([&] { s.integrator.validate("integrator"); }), "integrator.implicit_after_s");
+}
+
 TEST(Implicit, BadKeysAndRigidBodiesAreRefused) {
   using config_error_fixtures::configErrorKey;
   Scenario s = filmScenario();

@@ -298,6 +298,9 @@ struct IntegratorParams {
   double implicit_time_step_s = 0.0;         ///< backward-Euler step [s]; 0 = 20 x the explicit step
   double implicit_below_kinetic_ratio = 0.01;  ///< "auto": implicit while E_kin < this x E_strain [-]
   int implicit_dwell_steps = 200;            ///< "auto": explicit steps below the ratio before switching [-]
+  /// "auto": no switch to backward Euler before this time: the quiet steps are counted from it
+  /// (a hold after a schedule's dynamic phases, whose lulls backward Euler would damp) [s]
+  double implicit_after_s = 0.0;
   int implicit_newton_iterations = 8;        ///< Newton iterations per backward-Euler step, at most [-]
   double implicit_tolerance = 1e-6;          ///< Newton stops at |residual| <= this x |h f| [-]
   int implicit_jacobian_reuse = 20;          ///< a Jacobian is reused for at most this many steps (chord Newton) [-]
