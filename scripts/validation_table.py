@@ -65,9 +65,18 @@ def main():
     return 0
 
 
+def ensemble_label(run):
+    """The ensemble a run belongs to: its name without the sample's suffix (scripts/validate)."""
+    for marker in ("_closing_", "_relaxation_"):
+        if marker in run:
+            return run.split(marker)[0]
+    return run
+
+
 def ensemble_table(root, runs):
-    """One line per run of scripts/validate ensemble (ensemble_*), then how many deployed."""
-    rows = []
+    """Per ensemble of scripts/validate (ensemble_*, a variant's ensemble_<values>_*): one line per
+    run, then how many deployed."""
+    groups = {}
     for run in runs:
         s = json.load(open(os.path.join(root, run, "summary.json")))
         if s["scenario"] != "iae_antenna" or not run.startswith("ensemble_"):
@@ -76,21 +85,25 @@ def ensemble_table(root, runs):
         tubes = [m for m in members if m["type"] == "tube"]
         torus = next(m for m in members if m["type"] == "torus")
         lens = next(m for m in members if m["type"] == "lens")
-        # Deployed: every tube within 1 % of its length, the torus within 1 % of both diameters.
-        deployed = all(abs(t["deployed_length_m"] / t["design_length_m"] - 1.0) < 0.01 for t in tubes) and all(
+        # Deployed: the run finished, every tube within 1 % of its length, the torus within 1 % of
+        # both diameters.
+        deployed = s.get("finished", False) and all(
+            abs(t["deployed_length_m"] / t["design_length_m"] - 1.0) < 0.01 for t in tubes) and all(
             abs(torus[k] / torus["design_" + k] - 1.0) < 0.01 for k in ("outer_diameter_m", "inner_diameter_m"))
-        rows.append((run, s, tubes, torus, lens, deployed))
-    if len(rows) < 2:
-        return
-    print("\nantenna ensemble (deployed: every tube within 1 % of its length, the torus within 1 % of both diameters)\n")
-    print("| run | wall [s] | tubes [m] | torus outer / inner [m] | lens RMS [m] | lens rim [m] | energy balance | deployed |")
-    print("|---|---|---|---|---|---|---|---|")
-    for run, s, tubes, torus, lens, deployed in rows:
-        lengths = " / ".join(format(t["deployed_length_m"], ".3f") for t in tubes)
-        print(f"| {run} | {s['wall_time_s']:.1f} | {lengths} | "
-              f"{torus['outer_diameter_m']:.3f} / {torus['inner_diameter_m']:.3f} | {lens['rms_surface_error_m']:.3f} | "
-              f"{lens['rim_diameter_m']:.3f} | {100 * s['energy_balance_relative_error']:.1f} % | {'yes' if deployed else 'no'} |")
-    print(f"\n{sum(r[5] for r in rows)} of {len(rows)} runs deployed")
+        groups.setdefault(ensemble_label(run), []).append((run, s, tubes, torus, lens, deployed))
+    for label, rows in sorted(groups.items()):
+        if len(rows) < 2:
+            continue
+        print(f"\nantenna {label} (deployed: finished, every tube within 1 % of its length, the torus within 1 % of "
+              "both diameters)\n")
+        print("| run | status | wall [s] | tubes [m] | torus outer / inner [m] | lens RMS [m] | lens rim [m] | energy balance | deployed |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for run, s, tubes, torus, lens, deployed in rows:
+            lengths = " / ".join(format(t["deployed_length_m"], ".3f") for t in tubes)
+            print(f"| {run} | {s['status'].split(':')[0]} at {s['simulated_time_s']:.2f} s | {s['wall_time_s']:.1f} | {lengths} | "
+                  f"{torus['outer_diameter_m']:.3f} / {torus['inner_diameter_m']:.3f} | {lens['rms_surface_error_m']:.3f} | "
+                  f"{lens['rim_diameter_m']:.3f} | {100 * s['energy_balance_relative_error']:.1f} % | {'yes' if deployed else 'no'} |")
+        print(f"\n{sum(r[5] for r in rows)} of {len(rows)} runs deployed")
 
 
 if __name__ == "__main__":
