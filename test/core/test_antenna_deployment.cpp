@@ -189,3 +189,35 @@ TEST(AntennaDeployment, InitialRelaxationSettlesTheStowedAntennaWithTheValvesShu
   EXPECT_FALSE(s.state().pause.paused) << s.state().pause.reason;
   std::printf("relaxation: %d steps, %d peaks, strain %.1f J -> %.1f J\n", r.steps, r.peaks, stowed_strain, r.strain_after_j);
 }
+
+// The pressure on a flat compartment (METHOD.md 4; docs/VALIDATION.md 3, session 11). With the
+// pleated lens and the global relaxation (142 steps), the two middle compartments of every tube
+// start at the gas's volume floor (1e-4 of their design volume). They must open as the gas comes
+// in. Measured at 0.1 s: 0.0021-0.0023 m^3, 910-1,010 x the floor. Before the fix a compartment at
+// the floor carried no load, and all six were still at the floor, 2.28e-6 m^3.
+TEST(AntennaDeployment, FlatTubeCompartmentsOpenUnderPressure) {
+  DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
+                                       {parseOverride("integrator.threads=1"), parseOverride("integrator.duration_s=0.1"),
+                                        parseOverride("members.lens.fold.pattern=lens_pleat"),
+                                        parseOverride("members.lens.fold.canopy_offset_m=0.015")}));
+  const Model& model = s.model();
+  const GasModel gas = buildGasModel(model.scenario, model.assembly);
+  std::vector<size_t> middle;
+  for (size_t j = 0; j < gas.compartments.size(); ++j) {
+    const std::string& name = gas.compartments[j].name;
+    if (name.rfind("tube_", 0) == 0 && (name.back() == '1' || name.back() == '2')) middle.push_back(j);
+  }
+  ASSERT_EQ(middle.size(), 6u);
+  int at_floor = 0;
+  for (size_t j : middle) at_floor += s.state().compartment_volume[j] <= gas.compartments[j].minimum_volume_m3 ? 1 : 0;
+  EXPECT_EQ(at_floor, 6) << "the start this test is about: the middle compartments folded flat";
+  while (!s.finished() && s.step()) {
+  }
+  ASSERT_FALSE(s.state().pause.paused) << s.state().pause.reason;
+  for (size_t j : middle) {
+    const double v = s.state().compartment_volume[j], floor = gas.compartments[j].minimum_volume_m3;
+    std::printf("%s at %.3f s: %.3g m^3 (%.0f x the floor), %.0f Pa\n", gas.compartments[j].name.c_str(), s.state().time_s, v,
+                v / floor, s.state().compartment_pressure[j]);
+    EXPECT_GT(v, 100.0 * floor) << gas.compartments[j].name;
+  }
+}
