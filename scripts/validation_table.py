@@ -59,7 +59,8 @@ def main():
                 print(f"| {name} | outer / inner diameter {m['outer_diameter_m']:.4f} / {m['inner_diameter_m']:.4f} m | "
                       f"{m['design_outer_diameter_m']:.4f} / {m['design_inner_diameter_m']:.4f} m | {fmt(m['deployed_at_s'])} |")
             else:
-                print(f"| {name} | RMS error {m['rms_surface_error_m']:.4g} m, best-fit f {m['best_fit_focal_length_m']:.4g} m | "
+                # The best-fit focal length is null while the lens is folded (no paraboloid to fit).
+                print(f"| {name} | RMS error {fmt(m['rms_surface_error_m'])} m, best-fit f {fmt(m['best_fit_focal_length_m'])} m | "
                       f"f {m['design_focal_length_m']:.4g} m | {fmt(m['deployed_at_s'])} |")
     ensemble_table(root, runs)
     return 0
