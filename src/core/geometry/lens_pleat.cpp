@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/fold_models.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
@@ -169,17 +170,11 @@ PleatProblem pleatProblem(const MemberParams& m, const FoldOptions& o, double r_
   for (int j = 0; j < ix.n; ++j) {
     pb.azimuth.push_back(2.0 * kPi * j / ix.n);
   }
-  std::vector<std::pair<int, int>> edges;
-  for (int t = 0; t < pb.triangles.cols(); ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = pb.triangles(k, t), b = pb.triangles((k + 1) % 3, t);
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
+  const Eigen::Matrix2Xi edges = uniqueEdges(pb.triangles);
+  for (int e = 0; e < edges.cols(); ++e) {
+    pb.edges.emplace_back(edges(0, e), edges(1, e));
+    pb.rest_length2.push_back((pb.rest.col(edges(0, e)) - pb.rest.col(edges(1, e))).squaredNorm());
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  pb.edges = edges;
-  for (const auto& e : edges) pb.rest_length2.push_back((pb.rest.col(e.first) - pb.rest.col(e.second)).squaredNorm());
   const int nt = static_cast<int>(pb.triangles.cols());
   for (int a = 0; a < nt; ++a) {
     for (int b = a + 1; b < nt; ++b) {
