@@ -25,10 +25,11 @@ struct LensIndex {
   int reflectorTriangles() const { return n * (2 * nr - 1); }  ///< the first triangles are the reflector's
 };
 
-/// Step (1) of lens_fold (lens_pleat translates the canopy down the axis instead): every canopy node (but the shared rim) is placed `offset_m` under
-/// its mirror partner on the folded reflector, along the reflector's mitred inward normal there
-/// (the area-weighted normal, lengthened by 1 / min cos to its faces, at most 4 x), so the layer
-/// gap is offset_m over every face.
+/// Step (1) of lens_fold (lens_pleat translates the canopy down the axis instead): every canopy
+/// node (but the shared rim) is placed `offset_m` under its mirror partner on the folded
+/// reflector, along the reflector's mitred inward normal there (the area-weighted normal,
+/// lengthened by 1 / min cos to its faces, at most 4 x), so the layer gap is offset_m over every
+/// face.
 void nestCanopy(const LensIndex& index, double offset_m, MemberGeometry& geometry);
 
 }  // namespace geometry
