@@ -1,7 +1,8 @@
 /// The shared Verlet list of node-triangle pairs (proximity_list.hpp): while every node stays
 /// within half the skin of the reference positions, the list holds every pair the penalty's
 /// footprint test and the collision filter's continuous test can need (checked against brute
-/// force over all pairs); it rebuilds exactly when a node moves farther; a ContactTerm driven
+/// force over all pairs); so does its near list (the second level) within half its own skin;
+/// it rebuilds exactly when a node moves farther; a ContactTerm driven
 /// through many small steps finds, step for step, the same contacts as brute force; and the
 /// antenna's crease pairs are flagged and its joint pairs left out (ContactExclusions).
 
@@ -12,6 +13,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/contact/proximity.hpp"
@@ -105,15 +107,15 @@ TEST(ProximityList, HoldsEveryFootprintPairWhileNodesStayWithinHalfTheSkin) {
   EXPECT_FALSE(list.ensure(moved, nullptr, 0.0));
 }
 
-// A skin chosen in a fast phase is shrunk once the motion calms down: after one 5 mm step (skin
-// 2 x 32 x 5 mm = 0.32 m) the still mesh is rebuilt with a smaller skin within about 50 calls
+// A skin chosen in a fast phase is shrunk once the motion calms down: after one 2.5 mm step (skin
+// 2 x 64 x 2.5 mm = 0.32 m) the still mesh is rebuilt with a smaller skin within about 50 calls
 // (the recent step decays by 0.97 per call; rebuilt when the skin exceeds 4 x the one wanted),
 // and not rebuilt again while still.
 TEST(ProximityList, ShrinksASkinLeftLargeByAFastPhase) {
   const Strip s = foldedStrip();
   const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
   ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0015, 0.15, 0.03, 0.5);
-  ASSERT_TRUE(list.ensure(s.x, nullptr, 0.005));
+  ASSERT_TRUE(list.ensure(s.x, nullptr, 0.0025));
   EXPECT_NEAR(list.skin(), 0.32, 1e-12);
   const int large = list.size();
   int calls = 0;
@@ -126,6 +128,99 @@ TEST(ProximityList, ShrinksASkinLeftLargeByAFastPhase) {
     if (list.ensure(s.x, nullptr, 0.0) && list.skin() > 0.0015) {
       // Further shrinking down to the smallest skin is allowed; growing back is not.
       EXPECT_LE(list.skin(), 0.25 * 0.32);
+    }
+  }
+}
+
+/// The pairs (node, triangle) whose node passes through the triangle during x -> next (brute force).
+std::vector<std::pair<int, int>> collidingPairs(const Strip& s, const Positions& next) {
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < s.x.cols(); ++a)
+    for (int k = 0; k < s.triangles.cols(); ++k) {
+      if (holds(s.triangles, k, a)) continue;
+      const int i = s.triangles(0, k), j = s.triangles(1, k), l = s.triangles(2, k);
+      if (nodeCrossesTriangle(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(l), next.col(a), next.col(i), next.col(j), next.col(l), 0.0))
+        pairs.emplace_back(a, k);
+    }
+  return pairs;
+}
+
+std::set<std::pair<int, int>> nearListed(const ProximityList& list) {
+  std::set<std::pair<int, int>> pairs;
+  for (int a = 0; a < list.numNodes(); ++a)
+    for (int e = list.nearBegin(a); e < list.nearEnd(a); ++e) pairs.insert({a, list.nearTriangleData()[e]});
+  return pairs;
+}
+
+// The near list (the second level): a subsequence of the list with the same per-entry data,
+// holding every pair within the penalty's reach (|h| < band over the footprint, tolerance 0.15)
+// for nodes moved by up to 0.499 of its skin from where it was built, without a rebuild of
+// either; a node beyond half the near skin (within half the list's) rebuilds only the near list.
+TEST(ProximityList, NearListHoldsEveryPairInReachWhileNodesStayWithinHalfItsSkin) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  const double band = 0.0015, tolerance = ContactModel::kMemoryFootprintTolerance;
+  ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), band, tolerance, 0.03, 0.01);
+  // A 0.2 mm step: list skin 2 x 64 x 0.2 mm = 25.6 mm, capped at 10 mm; near 2 x 12 x 0.2 = 4.8 mm.
+  ASSERT_TRUE(list.ensure(s.x, nullptr, 0.0002));
+  EXPECT_DOUBLE_EQ(list.skin(), 0.01);
+  EXPECT_NEAR(list.nearSkin(), 0.0048, 1e-15);
+  // Subsequence with the same data, in the list's order.
+  for (int a = 0; a < list.numNodes(); ++a) {
+    int e = list.begin(a);
+    for (int q = list.nearBegin(a); q < list.nearEnd(a); ++q) {
+      while (e < list.end(a) && list.triangle(e) != list.nearTriangleData()[q]) ++e;
+      ASSERT_LT(e, list.end(a)) << "node " << a << ": near entry " << q << " is not in the list, in order";
+      EXPECT_EQ(list.nearReferenceGapData()[q], list.referenceGap(e));
+      EXPECT_EQ(list.nearKindData()[q], list.kindData()[e]);
+      ++e;
+    }
+  }
+  // The plane test makes it smaller than the list: the strip's layers are 4 mm apart, beyond
+  // band + 1.5 x 4.8 mm of each other's planes only for the outer layers, so expect a real cut.
+  EXPECT_LT(list.nearSize(), list.size());
+  const std::set<std::pair<int, int>> pairs = nearListed(list);
+  const long long rebuilds = list.rebuilds(), near_rebuilds = list.nearRebuilds();
+  std::mt19937 generator(5);
+  int needed = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    const Positions y = displaced(s.x, 0.499 * list.nearSkin(), generator);
+    EXPECT_FALSE(list.ensure(y, nullptr, 0.0));
+    for (int a = 0; a < y.cols(); ++a)
+      for (int k = 0; k < s.triangles.cols(); ++k) {
+        if (holds(s.triangles, k, a)) continue;
+        NodeTriangleProximity q;
+        if (!nodeTriangleProximity(y.col(a), y.col(s.triangles(0, k)), y.col(s.triangles(1, k)), y.col(s.triangles(2, k)), q)) continue;
+        if (!(std::abs(q.signed_distance) < band && q.insideFootprint(tolerance))) continue;
+        ++needed;
+        EXPECT_TRUE(pairs.count({a, k})) << "node " << a << " triangle " << k << " trial " << trial;
+      }
+  }
+  EXPECT_GT(needed, 100);  // the check is not vacuous
+  EXPECT_EQ(list.rebuilds(), rebuilds);
+  EXPECT_EQ(list.nearRebuilds(), near_rebuilds);
+  Positions moved = s.x;
+  moved(2, 40) += 0.51 * list.nearSkin();  // beyond half the near skin, within half the list's
+  EXPECT_FALSE(list.ensure(moved, nullptr, 0.0));
+  EXPECT_EQ(list.rebuilds(), rebuilds);
+  EXPECT_EQ(list.nearRebuilds(), near_rebuilds + 1);
+}
+
+// Filter side of the near list: every pair that collides during a step x -> x_next is in it once
+// ensure(x, &x_next) has run (steps shorter and longer than the capped skins).
+TEST(ProximityList, NearListHoldsEveryPairThatCollidesDuringTheStep) {
+  const Strip s = foldedStrip();
+  const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
+  std::mt19937 generator(13);
+  for (const double step : {0.001, 0.004, 0.02}) {
+    ProximityList list(s.triangles, neighbours, static_cast<int>(s.x.cols()), 0.0, 0.0, 0.03, 0.01);
+    const Positions next = displaced(s.x, step, generator);
+    list.ensure(s.x, &next, 0.0);
+    const std::set<std::pair<int, int>> pairs = nearListed(list);
+    const std::vector<std::pair<int, int>> colliding = collidingPairs(s, next);
+    for (const auto& c : colliding) EXPECT_TRUE(pairs.count(c)) << "step " << step << ": node " << c.first << " triangle " << c.second;
+    if (step > 0.002) {
+      EXPECT_FALSE(colliding.empty()) << "step " << step << ": the layers 4 mm apart must collide";
     }
   }
 }
@@ -143,17 +238,9 @@ TEST(ProximityList, HoldsEveryPairThatCollidesDuringTheStep) {
     list.ensure(s.x, &next, 0.0);
     EXPECT_GE(list.skin(), 2.0 * step * 0.99) << "the skin holds the step";
     const std::set<std::pair<int, int>> pairs = listed(list);
-    int collisions = 0;
-    for (int a = 0; a < s.x.cols(); ++a)
-      for (int k = 0; k < s.triangles.cols(); ++k) {
-        if (holds(s.triangles, k, a)) continue;
-        const int i = s.triangles(0, k), j = s.triangles(1, k), l = s.triangles(2, k);
-        if (!nodeCrossesTriangle(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(l), next.col(a), next.col(i), next.col(j), next.col(l), 0.0))
-          continue;
-        ++collisions;
-        EXPECT_TRUE(pairs.count({a, k})) << "step " << step << ": node " << a << " triangle " << k;
-      }
-    EXPECT_GT(collisions, 0) << "step " << step << ": the layers 4 mm apart must collide";
+    const std::vector<std::pair<int, int>> colliding = collidingPairs(s, next);
+    for (const auto& c : colliding) EXPECT_TRUE(pairs.count(c)) << "step " << step << ": node " << c.first << " triangle " << c.second;
+    EXPECT_FALSE(colliding.empty()) << "step " << step << ": the layers 4 mm apart must collide";
   }
 }
 

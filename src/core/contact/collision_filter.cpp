@@ -108,16 +108,18 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
     ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
     // The per-entry arrays in the body's own locals: captured by reference, they were reloaded
     // through the closure at every entry (push_back might have changed them, for the compiler).
-    const char* const kind = list.kindData();
-    const int* const entry_triangle = list.triangleData();
-    const double* const gap = list.referenceGapData();
+    const char* const kind = list.nearKindData();
+    const int* const entry_triangle = list.nearTriangleData();
+    const double* const gap = list.nearReferenceGapData();
     const double* const moved = moved_.data();
     const double* const moved_triangle = moved_triangle_.data();
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const double moved_a = moved[a];
-      const int end = list.end(a);
-      for (int e = list.begin(a); e < end; ++e) {
+      // The near list: every pair of the list that can touch during the step, in the list's
+      // order (proximity_list.hpp).
+      const int end = list.nearEnd(a);
+      for (int e = list.nearBegin(a); e < end; ++e) {
         // A fold-over (across one edge of the node's own triangles) or a crease pair, left to
         // the penalty (counted by ContactTerm), see collision_filter.hpp.
         if (kind[e] != 0) continue;

@@ -234,7 +234,8 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
     // The pre-test's inputs in the body's own locals (not reloaded through the closure).
     const double band_pretest = band_pretest_shared;
     const double* const planes = triangle_plane_.data();
-    const int* const entry_triangle = list_.triangleData();
+    const int* const entry_triangle = list_.nearTriangleData();
+    const char* const entry_kind = list_.nearKindData();
 #pragma omp for schedule(static)
     for (int a = 0; a < num_nodes_; ++a) {
       const Vec3 x_a = x.col(a);
@@ -243,14 +244,16 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
       const std::size_t first_record = s.records.size();
       int memory_cursor = memory_begin_[static_cast<std::size_t>(a)];
       const int memory_end = memory_begin_[static_cast<std::size_t>(a) + 1];
-      const int list_end = list_.end(a);
-      for (int e = list_.begin(a); e < list_end; ++e) {
+      // The near list: the list's entries that can be in reach before its next rebuild, in
+      // the list's order (proximity_list.hpp).
+      const int list_end = list_.nearEnd(a);
+      for (int e = list_.nearBegin(a); e < list_end; ++e) {
         // Pre-test (about 99 % of the listed pairs end here): the plane distance in offset form,
         // from one contiguous column, widened by its round-off bound (updateBoxes()).
         const double* plane = planes + 4 * static_cast<std::ptrdiff_t>(entry_triangle[e]);
         if (!(std::abs(plane[0] * x_a[0] + plane[1] * x_a[1] + plane[2] * x_a[2] - plane[3]) < band_pretest)) continue;
         [&] {
-          const int t = list_.triangle(e);
+          const int t = entry_triangle[e];
           const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
           // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
           // outside the inflated box; then the full narrow phase.
@@ -279,7 +282,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
                        nodeCrossesTriangle(previous_positions_.col(a), previous_positions_.col(i), previous_positions_.col(j),
                                            previous_positions_.col(k), x_a, x.col(i), x.col(j), x.col(k), 0.0)) {
               inverted = true;
-              if (list_.penaltyOnly(e)) {
+              if (entry_kind[e] != 0) {  // a fold-over or crease pair (ProximityList::penaltyOnly)
                 folded_over = true;
               } else {
                 crossed = true;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
@@ -107,12 +108,16 @@ ProximityList::ProximityList(const Triangles& triangles, const NodeNeighbours& n
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
 }
 
-bool ProximityList::covers(const Positions& x) const {
+void ProximityList::covers(const Positions& x, bool* list, bool* near) const {
   const double limit = 0.25 * skin_ * skin_;  // (s / 2)^2
-  for (int n = 0; n < num_nodes_; ++n) {
-    if (!((x.col(n) - reference_.col(n)).squaredNorm() <= limit)) return false;  // also NaN
+  const double near_limit = 0.25 * near_skin_ * near_skin_;
+  bool in_list = true, in_near = true;
+  for (int n = 0; n < num_nodes_ && in_list; ++n) {
+    if (!((x.col(n) - reference_.col(n)).squaredNorm() <= limit)) in_list = false;  // also NaN
+    if (!((x.col(n) - near_reference_.col(n)).squaredNorm() <= near_limit)) in_near = false;
   }
-  return true;
+  *list = in_list;
+  *near = in_list && in_near;
 }
 
 bool ProximityList::ensure(const Positions& x, const Positions* x_next, double step_displacement_m) {
@@ -124,13 +129,34 @@ bool ProximityList::ensure(const Positions& x, const Positions* x_next, double s
   }
   // The recent largest step (decaying), for the skin a rebuild would choose now.
   recent_step_ = std::max(step, kRecentStepDecay * recent_step_);
+
   const double floor = kMinSkinFactor * std::max(reach_, 1e-9);
   const double wanted = std::max(floor, std::min(max_skin_, 2.0 * kStepsPerRebuild * recent_step_));
+  const double near_wanted = std::max(floor, std::min(max_skin_, 2.0 * kNearStepsPerRebuild * recent_step_));
   // A skin left large by a violent phase is shrunk once the motion has calmed down.
   const bool oversized = skin_ > kShrinkRatio * wanted;
-  if (valid_ && !oversized && covers(x) && (x_next == nullptr || covers(*x_next))) return false;
-  // One step must fit inside the skin whatever the cap: x_next within s / 2 of x (with slack).
+  bool list = false, near = false;
+  if (valid_ && !oversized) {
+    covers(x, &list, &near);
+    if (list && x_next != nullptr) {
+      bool list_next = false, near_next = false;
+      covers(*x_next, &list_next, &near_next);
+      list = list_next;
+      near = near && near_next;
+    }
+  }
+  // One step must fit inside either skin whatever the cap: x_next within s / 2 of x (with slack).
+  // A near skin that would exceed the list's rebuilds both.
+  const double near_skin = std::max(near_wanted, 2.5 * step);
+  if (list) {
+    if (near && !(near_skin_ > kShrinkRatio * near_wanted)) return false;
+    if (near_skin <= skin_) {
+      rebuildNear(x, near_skin);
+      return false;
+    }
+  }
   rebuild(x, std::max(wanted, 2.5 * step));
+  rebuildNear(x, std::min(skin_, near_skin));
   return true;
 }
 
@@ -216,6 +242,79 @@ void ProximityList::rebuild(const Positions& x, double skin) {
   triangle_begin_[0] = 0;
   valid_ = true;
   ++rebuilds_;
+}
+
+void ProximityList::rebuildNear(const Positions& x, double skin) {
+  near_skin_ = skin;
+  near_reference_ = x;  // same size every rebuild: no allocation once warm
+  const int num_triangles = static_cast<int>(triangles_.cols());
+  const double growth = kBoxGrowthSkins * skin;
+  // The list's boxes are scratch between rebuilds: the near boxes in them; and each triangle's
+  // plane (unit normal, offset; NaN if degenerate, which keeps every pair of it).
+  if (near_plane_.cols() != num_triangles) {
+    near_plane_.resize(4, num_triangles);
+    ++growths_;
+  }
+  parallelFor(num_triangles, num_triangles >= kParallelThreshold, [&](int t) {
+    const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
+    Vec3 lower, upper;
+    footprintBox(a, b, c, reach_ + growth, tolerance_, lower, upper);
+    box_lower_.col(t) = lower;
+    box_upper_.col(t) = upper;
+    const Vec3 area_normal = (b - a).cross(c - a);
+    const Vec3 normal = area_normal / area_normal.norm();
+    near_plane_.col(t) << normal, normal.dot(a);
+  });
+  // A pair farther than the reach + 1.5 s_n from the triangle's plane is farther than that from
+  // its footprint (the triangle grown to barycentric weights >= -tolerance): while each node stays
+  // within s_n / 2 of x_near the footprint's corners move by (1 + 4 tolerance) s_n / 2, so the
+  // pair stays out of the penalty's reach and cannot touch (the filter). 1.5 > 1 + 2 tolerance
+  // for tolerance <= 0.15 (the margin is far above round-off).
+  // The offset form n . x_a - n . x_i is within 16 eps max |x|_1 of n . (x_a - x_i)
+  // (ContactTerm::updateBoxes): widened by that too.
+  double largest = 0.0;
+  for (int n = 0; n < num_nodes_; ++n) largest = std::max(largest, x.col(n).lpNorm<1>());
+  const double plane_reach = reach_ + growth + 16.0 * std::numeric_limits<double>::epsilon() * largest;
+  const std::size_t total = static_cast<std::size_t>(size());
+  if (near_flag_.size() < total) {
+    near_flag_.resize(triangle_.size());
+    near_triangle_.resize(triangle_.size());
+    near_gap_.resize(triangle_.size());
+    near_kind_.resize(triangle_.size());
+    ++growths_;
+  }
+  if (near_begin_.size() != static_cast<std::size_t>(num_nodes_) + 1) {
+    near_begin_.assign(static_cast<std::size_t>(num_nodes_) + 1, 0);
+    ++growths_;
+  }
+  // Which entries are near, per node in parallel; then the counts, their prefix sum and the
+  // compaction in entry order.
+  parallelFor(num_nodes_, num_nodes_ >= kParallelThreshold, [&](int a) {
+    const Vec3 x_a = x.col(a);
+    int count = 0;
+    for (int e = begin(a); e < end(a); ++e) {
+      const int t = triangle_[static_cast<std::size_t>(e)];
+      const bool inside = !(std::abs(near_plane_.col(t).head<3>().dot(x_a) - near_plane_(3, t)) >= plane_reach) &&
+                          !((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any());
+      near_flag_[static_cast<std::size_t>(e)] = inside ? 1 : 0;
+      count += inside ? 1 : 0;
+    }
+    near_begin_[static_cast<std::size_t>(a) + 1] = count;
+  });
+  near_begin_[0] = 0;
+  for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) near_begin_[n + 1] += near_begin_[n];
+  parallelFor(num_nodes_, num_nodes_ >= kParallelThreshold, [&](int a) {
+    std::size_t slot = static_cast<std::size_t>(near_begin_[static_cast<std::size_t>(a)]);
+    for (int e = begin(a); e < end(a); ++e) {
+      const std::size_t q = static_cast<std::size_t>(e);
+      if (!near_flag_[q]) continue;
+      near_triangle_[slot] = triangle_[q];
+      near_gap_[slot] = gap_[q];
+      near_kind_[slot] = kind_[q];
+      ++slot;
+    }
+  });
+  ++near_rebuilds_;
 }
 
 }  // namespace contact

@@ -20,6 +20,22 @@
 /// a rebuild: measured on the antenna, a hash per step and per consumer took two thirds of the
 /// step.
 ///
+/// The near list (the second level of a two-level Verlet list): the entries of the list whose
+/// node, at x_near (the positions at the near list's own, more frequent, rebuild), lies within
+/// the triangle's footprint box grown by 1.5 s_n and within reach + 1.5 s_n of the triangle's
+/// plane, in the list's order; its skin s_n <= s is chosen the same way for about
+/// kNearStepsPerRebuild steps. It is valid while every node is also within s_n / 2 of x_near.
+/// Then every pair the penalty or the filter can act on is in it: by the argument above with
+/// s_n for s for the box; for the plane, a pair within reach of the footprint (the triangle
+/// grown to barycentric weights >= -tolerance, whose corners move by (1 + 4 tolerance) s_n / 2)
+/// at x was within reach + (1 + 2 tolerance) s_n < reach + 1.5 s_n of it, so of its plane, at
+/// x_near. (The list also holds it, valid too.) So the per-step passes (the penalty's and the
+/// filter's detection) scan the near list and find what a scan of the whole list finds, entry for
+/// entry, in the same order; the whole list is scanned only at a near rebuild. The box alone
+/// kept 79 % of the antenna's entries (its triangles are large against the skin); with the plane,
+/// 15 %. Measured in docs/PERFORMANCE.md (session 12): kStepsPerRebuild 32 -> 64 and
+/// kNearStepsPerRebuild 12 were the best of the pairs tried.
+///
 /// Fold-over pairs (across one mesh edge, NodeNeighbours::acrossOneEdge) and crease pairs
 /// (ContactExclusions::crease) are flagged once per rebuild; joint pairs are left out. Allocation: buffers grow in the first rebuilds only.
 
@@ -84,7 +100,7 @@ ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbou
 class ProximityList {
  public:
   /// Rebuild about this often for a node moving at constant speed (skin = 2 x this x step).
-  static constexpr double kStepsPerRebuild = 32.0;
+  static constexpr double kStepsPerRebuild = 64.0;
   /// Smallest skin, as a multiple of max(reach, 1e-9 m) (a still mesh rebuilds only when a node
   /// drifts by half of it). Measured on a compressed folded sheet: 0.5 costs 0.38-0.47 us per
   /// triangle per evaluation, 2 costs 0.58-0.83 (more pairs listed).
@@ -95,6 +111,9 @@ class ProximityList {
   /// measured on a folded sheet after a jump of 3 cm, a skin left at 7.5 cm made every
   /// evaluation 8 x slower than one at the smallest skin.
   static constexpr double kShrinkRatio = 4.0;
+  /// The near list is rebuilt about this often (its skin = 2 x this x the recent step, at least
+  /// kMinSkinFactor x reach, at most the list's skin).
+  static constexpr double kNearStepsPerRebuild = 12.0;
 
   /// @param triangles   3 x num_triangles node indices
   /// @param neighbours  mesh neighbours of the nodes (outlives the list)
@@ -109,8 +128,9 @@ class ProximityList {
   ProximityList(const ProximityList&) = delete;
   ProximityList& operator=(const ProximityList&) = delete;
 
-  /// Makes the list valid for x (and for x_next, if given: the filter's step); rebuilds from x
-  /// if some node is farther than skin / 2 from x_ref. `step_displacement_m` is the largest
+  /// Makes the list and its near list valid for x (and for x_next, if given: the filter's
+  /// step); rebuilds the list from x if some node is farther than skin / 2 from x_ref, the near
+  /// list from x if the list was rebuilt or some node is farther than its skin / 2 from x_near. `step_displacement_m` is the largest
   /// node displacement of one step [m] (sets the skin of a rebuild; for x_next given, the larger
   /// of it and max |x_next - x| is used). Returns true if it rebuilt.
   bool ensure(const Positions& x, const Positions* x_next, double step_displacement_m);
@@ -151,6 +171,16 @@ class ProximityList {
   const int* triangleData() const { return triangle_.data(); }
   const double* referenceGapData() const { return gap_.data(); }
   const char* kindData() const { return kind_.data(); }
+  /// The near list (valid after ensure()): entries [nearBegin(a), nearEnd(a)) of node a, a
+  /// subsequence of [begin(a), end(a)) with the same triangle, reference gap and kind.
+  int nearBegin(int a) const { return near_begin_[static_cast<std::size_t>(a)]; }
+  int nearEnd(int a) const { return near_begin_[static_cast<std::size_t>(a) + 1]; }
+  const int* nearTriangleData() const { return near_triangle_.data(); }
+  const double* nearReferenceGapData() const { return near_gap_.data(); }
+  const char* nearKindData() const { return near_kind_.data(); }
+  int nearSize() const { return near_begin_.empty() ? 0 : near_begin_.back(); }
+  double nearSkin() const { return near_skin_; }
+  long long nearRebuilds() const { return near_rebuilds_; }
   double skin() const { return skin_; }
   long long rebuilds() const { return rebuilds_; }
   long long bufferGrowths() const { return growths_ + hash_.numGrowths(); }
@@ -160,8 +190,11 @@ class ProximityList {
     std::vector<int> node;
     std::vector<int> triangle;
   };
-  bool covers(const Positions& x) const;
+  /// Whether every node of x is within skin / 2 of x_ref (*list) and within the near skin / 2
+  /// of x_near (*near): one pass.
+  void covers(const Positions& x, bool* list, bool* near) const;
   void rebuild(const Positions& x, double skin);
+  void rebuildNear(const Positions& x, double skin);
 
   Triangles triangles_;
   const NodeNeighbours& neighbours_;
@@ -185,7 +218,16 @@ class ProximityList {
   std::vector<double> gap_;              ///< per entry: referenceGap() [m]
   std::vector<int> triangle_begin_;      ///< (num_triangles + 1) CSR of triangle_entry_
   std::vector<int> triangle_entry_;      ///< entries grouped by triangle, ascending within each
+  Positions near_reference_;            ///< x_near [m]
+  double near_skin_ = 0.0;
+  std::vector<int> near_begin_;          ///< (num_nodes + 1) CSR of the near list
+  std::vector<int> near_triangle_;
+  std::vector<double> near_gap_;
+  std::vector<char> near_kind_;
+  std::vector<char> near_flag_;          ///< per entry of the list: in the near list (scratch)
+  Eigen::Matrix4Xd near_plane_;          ///< per triangle at x_near: unit normal, offset n . x_i (scratch)
   long long rebuilds_ = 0;
+  long long near_rebuilds_ = 0;
   long long growths_ = 0;
 };
 
