@@ -89,7 +89,9 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
   for (int n = 0; n < num_nodes_; ++n) {
     moved_[static_cast<std::size_t>(n)] = std::sqrt(std::max((x.col(n) - ref.col(n)).squaredNorm(), (xn.col(n) - ref.col(n)).squaredNorm()));
   }
-  for (int t = 0; t < num_triangles; ++t) {
+  // The triangles of the near list only: no other is read below (testCandidates() takes its
+  // start normals afresh).
+  for (int t : list.nearTriangles()) {
     const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
     normal_start_.col(t) = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
     normal_end_.col(t) = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
@@ -176,9 +178,11 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, co
     while (list.end(a) <= e) ++a;  // the entry's node
     const int t = list.triangle(e);
     const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
-    // x is the detection's (its normals hold); x_next has moved since: its normal afresh.
+    // Both normals afresh: x_next has moved since the detection, and the detection kept the
+    // normals of the near list's triangles only (the same expressions: the same values there).
+    const Vec3 n0 = (x.col(j) - x.col(i)).cross(x.col(k) - x.col(i));
     const Vec3 n1 = (xn.col(j) - xn.col(i)).cross(xn.col(k) - xn.col(i));
-    if (passesThrough(x, xn, a, t, normal_start_.col(t), n1)) found_.push_back(makeCollision(x, a, t));
+    if (passesThrough(x, xn, a, t, n0, n1)) found_.push_back(makeCollision(x, a, t));
   }
   if (found_.capacity() != capacity) ++growths_;
 }

@@ -184,19 +184,6 @@ double ContactTerm::compute(StepContext& ctx, Forces& force) {
 }
 
 void ContactTerm::updateBoxes(const Positions& x) {
-  const int num_triangles = static_cast<int>(triangles_.cols());
-  const double band = parameters_.memory_band_m;
-  parallelFor(num_triangles, num_triangles >= kParallelThreshold, [&](int t) {
-    const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
-    Vec3 lower, upper;
-    footprintBox(a, b, c, band, kMemoryFootprintTolerance, lower, upper);
-    box_lower_.col(t) = lower;
-    box_upper_.col(t) = upper;
-    // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
-    const Vec3 area_normal = (b - a).cross(c - a);
-    const Vec3 normal = area_normal / area_normal.norm();
-    triangle_plane_.col(t) << normal, normal.dot(a);
-  });
   // The pass's pre-test computes n . x_a - n . x_i instead of n . (x_a - x_i). Both are within
   // 4 eps sum_k |n_k| (|x_ak| + |x_ik|) <= 8 eps max_n |x_n|_1 of the exact value (|n_k| <= 1), so
   // they differ by at most 16 eps max |x|_1: widened by that, the pre-test rejects only pairs the
@@ -212,6 +199,22 @@ void ContactTerm::updateBoxes(const Positions& x) {
   plane_test_margin_ = std::isfinite(largest) ? 16.0 * std::numeric_limits<double>::epsilon() * largest + 1e-300
                                               : std::numeric_limits<double>::infinity();
   list_.ensure(x, nullptr, step);
+  // The boxes and planes of the near list's triangles, the only ones the pass reads.
+  const std::vector<int>& near = list_.nearTriangles();
+  const int num_near = static_cast<int>(near.size());
+  const double band = parameters_.memory_band_m;
+  parallelFor(num_near, num_near >= kParallelThreshold, [&](int q) {
+    const int t = near[static_cast<std::size_t>(q)];
+    const Vec3 a = x.col(triangles_(0, t)), b = x.col(triangles_(1, t)), c = x.col(triangles_(2, t));
+    Vec3 lower, upper;
+    footprintBox(a, b, c, band, kMemoryFootprintTolerance, lower, upper);
+    box_lower_.col(t) = lower;
+    box_upper_.col(t) = upper;
+    // Unit normal for the quick plane-distance rejection (NaN for a degenerate triangle).
+    const Vec3 area_normal = (b - a).cross(c - a);
+    const Vec3 normal = area_normal / area_normal.norm();
+    triangle_plane_.col(t) << normal, normal.dot(a);
+  });
 }
 
 void ContactTerm::nodeTrianglePass(const Positions& x) {

@@ -314,6 +314,18 @@ void ProximityList::rebuildNear(const Positions& x, double skin) {
       ++slot;
     }
   });
+  // Its triangles, ascending.
+  if (near_triangle_flag_.size() != static_cast<std::size_t>(num_triangles)) {
+    near_triangle_flag_.assign(static_cast<std::size_t>(num_triangles), 0);
+    near_triangles_.reserve(static_cast<std::size_t>(num_triangles));
+    ++growths_;
+  }
+  std::fill(near_triangle_flag_.begin(), near_triangle_flag_.end(), 0);
+  for (int q = 0; q < nearSize(); ++q) near_triangle_flag_[static_cast<std::size_t>(near_triangle_[static_cast<std::size_t>(q)])] = 1;
+  near_triangles_.clear();
+  for (int t = 0; t < num_triangles; ++t) {
+    if (near_triangle_flag_[static_cast<std::size_t>(t)]) near_triangles_.push_back(t);
+  }
   ++near_rebuilds_;
 }
 

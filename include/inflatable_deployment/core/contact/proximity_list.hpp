@@ -179,6 +179,9 @@ class ProximityList {
   const double* nearReferenceGapData() const { return near_gap_.data(); }
   const char* nearKindData() const { return near_kind_.data(); }
   int nearSize() const { return near_begin_.empty() ? 0 : near_begin_.back(); }
+  /// The triangles of the near list, each once, ascending: a per-step pass needs the current
+  /// geometry of these only.
+  const std::vector<int>& nearTriangles() const { return near_triangles_; }
   double nearSkin() const { return near_skin_; }
   long long nearRebuilds() const { return near_rebuilds_; }
   double skin() const { return skin_; }
@@ -225,6 +228,8 @@ class ProximityList {
   std::vector<double> near_gap_;
   std::vector<char> near_kind_;
   std::vector<char> near_flag_;          ///< per entry of the list: in the near list (scratch)
+  std::vector<char> near_triangle_flag_; ///< per triangle: in the near list (scratch)
+  std::vector<int> near_triangles_;      ///< nearTriangles()
   Eigen::Matrix4Xd near_plane_;          ///< per triangle at x_near: unit normal, offset n . x_i (scratch)
   long long rebuilds_ = 0;
   long long near_rebuilds_ = 0;
