@@ -409,7 +409,7 @@ TEST(ProximityList, ReferenceGapBoundsTheDistanceAndKeepsEveryCollidingPair) {
 }
 
 // The entries by triangle (the collision filter's candidate passes take a moved triangle's pairs
-// from it): every entry once, under its own triangle, ascending.
+// from it), of the list and of its near list: every entry once, under its own triangle, ascending.
 TEST(ProximityList, EntriesByTriangleHoldEveryEntryOnceInOrder) {
   const Strip s = foldedStrip();
   const NodeNeighbours neighbours(s.triangles, static_cast<int>(s.x.cols()));
@@ -431,4 +431,22 @@ TEST(ProximityList, EntriesByTriangleHoldEveryEntryOnceInOrder) {
   }
   EXPECT_EQ(list.triangleBegin(static_cast<int>(s.triangles.cols())), list.size());
   for (int count : seen) EXPECT_EQ(count, 1);
+  // The same for the near list's entries, and nearTriangles() are its triangles, ascending.
+  ASSERT_GT(list.nearSize(), 0);
+  std::vector<int> near_seen(static_cast<std::size_t>(list.nearSize()), 0);
+  std::vector<int> with_entries;
+  for (int t = 0; t < s.triangles.cols(); ++t) {
+    if (list.nearTriangleBegin(t + 1) > list.nearTriangleBegin(t)) with_entries.push_back(t);
+    for (int r = list.nearTriangleBegin(t); r < list.nearTriangleBegin(t + 1); ++r) {
+      const int e = list.nearEntriesOfTriangle()[static_cast<std::size_t>(r)];
+      EXPECT_EQ(list.nearTriangleData()[e], t);
+      if (r > list.nearTriangleBegin(t)) {
+        EXPECT_LT(list.nearEntriesOfTriangle()[static_cast<std::size_t>(r) - 1], e);
+      }
+      ++near_seen[static_cast<std::size_t>(e)];
+    }
+  }
+  EXPECT_EQ(list.nearTriangleBegin(static_cast<int>(s.triangles.cols())), list.nearSize());
+  for (int count : near_seen) EXPECT_EQ(count, 1);
+  EXPECT_EQ(list.nearTriangles(), with_entries);
 }

@@ -75,6 +75,7 @@ CollisionFilter::Collision CollisionFilter::makeCollision(const Positions& x, in
 void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityList& list) {
   // Valid for x and the current x_next (impulses may have moved nodes since the last call).
   list.ensure(x, &xn, 0.0);
+  near_holds_ = true;
   const int num_triangles = static_cast<int>(triangles_.cols());
   // How far each node and each triangle has moved from the list's reference over the step: a
   // pair farther apart at the reference than both together can have moved cannot touch during
@@ -142,10 +143,27 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, co
   // moved vertex, each once, tested in entry order (node order, triangles ascending), the order a
   // scan of the whole list would take. (The scan of the whole list per pass took 10 % of the
   // antenna's run over its lens hoist and draw-out.)
+  // The near list's entries if it still holds x_next. Since detect() made it valid, only the
+  // nodes marked dirty by this pass or an earlier one have moved; while each of them stays within
+  // half its skin of x_near (checked as they move, and latched once one leaves), every pair that
+  // can touch during the step is in it (proximity_list.hpp), in the list's order: the same
+  // collisions, found in the same order, as from the list's entries. Otherwise the list's.
+  const Positions& near_reference = list.nearReference();
+  const double near_limit = 0.25 * list.nearSkin() * list.nearSkin();
+  for (int n = 0; n < num_nodes_ && near_holds_; ++n) {
+    if (dirty_[static_cast<std::size_t>(n)] && !((xn.col(n) - near_reference.col(n)).squaredNorm() <= near_limit)) near_holds_ = false;
+  }
+  const bool near = near_holds_;
+  const int entries = near ? list.nearSize() : list.size();
+  const int* const entry_triangle = near ? list.nearTriangleData() : list.triangleData();
+  const char* const kind = near ? list.nearKindData() : list.kindData();
+  const std::vector<int>& by_triangle = near ? list.nearEntriesOfTriangle() : list.entriesOfTriangle();
+  auto nodeBegin = [&](int a) { return near ? list.nearBegin(a) : list.begin(a); };
+  auto triangleBegin = [&](int t) { return near ? list.nearTriangleBegin(t) : list.triangleBegin(t); };
   found_.clear();
   const std::size_t capacity = found_.capacity();
-  if (entry_stamp_.size() < static_cast<std::size_t>(list.size())) {
-    entry_stamp_.assign(static_cast<std::size_t>(list.size()) + static_cast<std::size_t>(list.size()) / 4 + 16, 0);
+  if (entry_stamp_.size() < static_cast<std::size_t>(entries)) {
+    entry_stamp_.assign(static_cast<std::size_t>(entries) + static_cast<std::size_t>(entries) / 4 + 16, 0);
     stamp_ = 0;
     ++growths_;
   }
@@ -161,22 +179,21 @@ void CollisionFilter::testCandidates(const Positions& x, const Positions& xn, co
     s = stamp_;
     candidates_.push_back(e);
   };
-  const std::vector<int>& by_triangle = list.entriesOfTriangle();
   for (int n = 0; n < num_nodes_; ++n) {
     if (!dirty_[static_cast<std::size_t>(n)]) continue;
-    for (int e = list.begin(n); e < list.end(n); ++e) take(e);
+    for (int e = nodeBegin(n); e < nodeBegin(n + 1); ++e) take(e);
     for (int q = node_triangle_begin_[static_cast<std::size_t>(n)]; q < node_triangle_begin_[static_cast<std::size_t>(n) + 1]; ++q) {
       const int t = node_triangle_[static_cast<std::size_t>(q)];
-      for (int r = list.triangleBegin(t); r < list.triangleBegin(t + 1); ++r) take(by_triangle[static_cast<std::size_t>(r)]);
+      for (int r = triangleBegin(t); r < triangleBegin(t + 1); ++r) take(by_triangle[static_cast<std::size_t>(r)]);
     }
   }
   std::sort(candidates_.begin(), candidates_.end());
   if (candidates_.capacity() != candidates_capacity) ++growths_;
   int a = 0;
   for (int e : candidates_) {
-    if (list.penaltyOnly(e)) continue;
-    while (list.end(a) <= e) ++a;  // the entry's node
-    const int t = list.triangle(e);
+    if (kind[e] != 0) continue;  // ProximityList::penaltyOnly
+    while (nodeBegin(a + 1) <= e) ++a;  // the entry's node
+    const int t = entry_triangle[e];
     const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
     // Both normals afresh: x_next has moved since the detection, and the detection kept the
     // normals of the near list's triangles only (the same expressions: the same values there).

@@ -19,6 +19,31 @@ namespace {
 constexpr int kParallelThreshold = 4096;
 /// Growth of the reference boxes, in skins (see proximity_list.hpp: 1.3 s is needed).
 constexpr double kBoxGrowthSkins = 1.5;
+
+/// The entries [0, total) of a list grouped by triangle (a counting sort: ascending within each
+/// triangle) into the CSR (begin, entry); returns how many of the two buffers grew.
+int groupByTriangle(const std::vector<int>& triangle, std::size_t total, int num_triangles, std::vector<int>& begin,
+                    std::vector<int>& entry) {
+  int growths = 0;
+  if (begin.size() != static_cast<std::size_t>(num_triangles) + 1) {
+    begin.resize(static_cast<std::size_t>(num_triangles) + 1);
+    ++growths;
+  }
+  if (entry.size() < total) {
+    entry.resize(triangle.size());
+    ++growths;
+  }
+  std::fill(begin.begin(), begin.end(), 0);
+  for (std::size_t e = 0; e < total; ++e) ++begin[static_cast<std::size_t>(triangle[e]) + 1];
+  for (std::size_t t = 0; t < static_cast<std::size_t>(num_triangles); ++t) begin[t + 1] += begin[t];
+  for (std::size_t e = 0; e < total; ++e) {
+    int& at = begin[static_cast<std::size_t>(triangle[e])];
+    entry[static_cast<std::size_t>(at++)] = static_cast<int>(e);
+  }
+  for (std::size_t t = static_cast<std::size_t>(num_triangles); t > 0; --t) begin[t] = begin[t - 1];
+  begin[0] = 0;
+  return growths;
+}
 }  // namespace
 
 ContactExclusions contactExclusions(const Assembly& assembly, const NodeNeighbours& neighbours) {
@@ -222,24 +247,8 @@ void ProximityList::rebuild(const Positions& x, double skin) {
     }
   }
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) begin_[n + 1] += begin_[n];
-  // The entries by triangle (a counting sort: ascending within each triangle).
-  if (triangle_begin_.size() != static_cast<std::size_t>(num_triangles) + 1) {
-    triangle_begin_.resize(static_cast<std::size_t>(num_triangles) + 1);
-    ++growths_;
-  }
-  if (triangle_entry_.size() < total) {
-    triangle_entry_.resize(triangle_.size());
-    ++growths_;
-  }
-  std::fill(triangle_begin_.begin(), triangle_begin_.end(), 0);
-  for (std::size_t e = 0; e < total; ++e) ++triangle_begin_[static_cast<std::size_t>(triangle_[e]) + 1];
-  for (std::size_t t = 0; t < static_cast<std::size_t>(num_triangles); ++t) triangle_begin_[t + 1] += triangle_begin_[t];
-  for (std::size_t e = 0; e < total; ++e) {
-    int& at = triangle_begin_[static_cast<std::size_t>(triangle_[e])];
-    triangle_entry_[static_cast<std::size_t>(at++)] = static_cast<int>(e);
-  }
-  for (std::size_t t = static_cast<std::size_t>(num_triangles); t > 0; --t) triangle_begin_[t] = triangle_begin_[t - 1];
-  triangle_begin_[0] = 0;
+  // The entries by triangle.
+  growths_ += groupByTriangle(triangle_, total, num_triangles, triangle_begin_, triangle_entry_);
   valid_ = true;
   ++rebuilds_;
 }
@@ -314,6 +323,9 @@ void ProximityList::rebuildNear(const Positions& x, double skin) {
       ++slot;
     }
   });
+  // Its entries by triangle.
+  growths_ += groupByTriangle(near_triangle_, static_cast<std::size_t>(nearSize()), num_triangles, near_triangle_begin_,
+                              near_triangle_entry_);
   // Its triangles, ascending.
   if (near_triangle_flag_.size() != static_cast<std::size_t>(num_triangles)) {
     near_triangle_flag_.assign(static_cast<std::size_t>(num_triangles), 0);

@@ -139,6 +139,7 @@ class CollisionFilter {
   std::vector<int> node_triangle_begin_, node_triangle_;  ///< CSR: the triangles of each node
   std::vector<int> candidates_;      ///< testCandidates(): the entries to test, ascending
   std::vector<unsigned> entry_stamp_;  ///< per list entry: the pass that last took it
+  bool near_holds_ = false;          ///< the near list holds x_next (set by detect(), see testCandidates())
   unsigned stamp_ = 0;
   std::vector<int> zone_parent_;     ///< union-find over nodes (fallback only)
   std::vector<double> zone_mass_;

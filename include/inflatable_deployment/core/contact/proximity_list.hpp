@@ -179,6 +179,12 @@ class ProximityList {
   const double* nearReferenceGapData() const { return near_gap_.data(); }
   const char* nearKindData() const { return near_kind_.data(); }
   int nearSize() const { return near_begin_.empty() ? 0 : near_begin_.back(); }
+  /// x_near [m] 3 x num_nodes (valid after the first ensure()).
+  const Positions& nearReference() const { return near_reference_; }
+  /// The near entries whose triangle is t, ascending: nearEntriesOfTriangle()[nearTriangleBegin(t)
+  /// .. nearTriangleBegin(t + 1)) (as entriesOfTriangle() for the list).
+  int nearTriangleBegin(int t) const { return near_triangle_begin_[static_cast<std::size_t>(t)]; }
+  const std::vector<int>& nearEntriesOfTriangle() const { return near_triangle_entry_; }
   /// The triangles of the near list, each once, ascending: a per-step pass needs the current
   /// geometry of these only.
   const std::vector<int>& nearTriangles() const { return near_triangles_; }
@@ -230,6 +236,8 @@ class ProximityList {
   std::vector<char> near_flag_;          ///< per entry of the list: in the near list (scratch)
   std::vector<char> near_triangle_flag_; ///< per triangle: in the near list (scratch)
   std::vector<int> near_triangles_;      ///< nearTriangles()
+  std::vector<int> near_triangle_begin_; ///< (num_triangles + 1) CSR of near_triangle_entry_
+  std::vector<int> near_triangle_entry_; ///< near entries grouped by triangle, ascending within each
   Eigen::Matrix4Xd near_plane_;          ///< per triangle at x_near: unit normal, offset n . x_i (scratch)
   long long rebuilds_ = 0;
   long long near_rebuilds_ = 0;
