@@ -326,17 +326,14 @@ void ProximityList::rebuildNear(const Positions& x, double skin) {
   // Its entries by triangle.
   growths_ += groupByTriangle(near_triangle_, static_cast<std::size_t>(nearSize()), num_triangles, near_triangle_begin_,
                               near_triangle_entry_);
-  // Its triangles, ascending.
-  if (near_triangle_flag_.size() != static_cast<std::size_t>(num_triangles)) {
-    near_triangle_flag_.assign(static_cast<std::size_t>(num_triangles), 0);
+  // Its triangles (those with an entry), ascending.
+  if (near_triangles_.capacity() < static_cast<std::size_t>(num_triangles)) {
     near_triangles_.reserve(static_cast<std::size_t>(num_triangles));
     ++growths_;
   }
-  std::fill(near_triangle_flag_.begin(), near_triangle_flag_.end(), 0);
-  for (int q = 0; q < nearSize(); ++q) near_triangle_flag_[static_cast<std::size_t>(near_triangle_[static_cast<std::size_t>(q)])] = 1;
   near_triangles_.clear();
   for (int t = 0; t < num_triangles; ++t) {
-    if (near_triangle_flag_[static_cast<std::size_t>(t)]) near_triangles_.push_back(t);
+    if (nearTriangleBegin(t + 1) > nearTriangleBegin(t)) near_triangles_.push_back(t);
   }
   ++near_rebuilds_;
 }

@@ -36,6 +36,9 @@
 ///    the corrected x_next first) verifies (at most kMaxRounds rounds).
 ///    (Measured on the antenna: a full detection per pass, with pairs colliding step after step,
 ///    took 83 % of the step.)
+/// Steps 1 and 4 take the pairs from the list's near list (ProximityList, the second level), which
+/// holds every pair that can touch during the step, in the list's order; step 4 falls back to the
+/// whole list once a node moved by impulses leaves the near list's half skin.
 /// Step 1 skips the pairs farther apart at the list's reference than their nodes have moved since
 /// (ProximityList::referenceGap()): they cannot touch during the step. Measured over the shipped
 /// antenna schedule, two runs at once: the filter 116 s -> 74 s, the run 275 s -> 223 s, every
@@ -112,7 +115,8 @@ class CollisionFilter {
   /// Full detection over the list's pairs (made valid for x and x_next first): collisions into
   /// found_, in node order.
   void detect(const Positions& x, const Positions& x_next, ProximityList& list);
-  /// The list's pairs with a node marked in dirty_ only (the passes after impulses).
+  /// The pairs with a node marked in dirty_ only (the passes after impulses): the near list's
+  /// while every node moved since detect() is within half its skin of x_near, else the list's.
   void testCandidates(const Positions& x, const Positions& x_next, const ProximityList& list);
   /// Node a passes through triangle t moving linearly from x to x_next: its signed distance
   /// (area normals n0 at x, n1 at x_next) changes sign and nodeCrossesTriangle() confirms it.

@@ -130,9 +130,10 @@ class ProximityList {
 
   /// Makes the list and its near list valid for x (and for x_next, if given: the filter's
   /// step); rebuilds the list from x if some node is farther than skin / 2 from x_ref, the near
-  /// list from x if the list was rebuilt or some node is farther than its skin / 2 from x_near. `step_displacement_m` is the largest
-  /// node displacement of one step [m] (sets the skin of a rebuild; for x_next given, the larger
-  /// of it and max |x_next - x| is used). Returns true if it rebuilt.
+  /// list from x if the list was rebuilt or some node is farther than its skin / 2 from x_near.
+  /// `step_displacement_m` is the largest node displacement of one step [m] (sets the skins of a
+  /// rebuild; for x_next given, the larger of it and max |x_next - x| is used). Returns true if
+  /// the list rebuilt.
   bool ensure(const Positions& x, const Positions* x_next, double step_displacement_m);
   /// Drops the list (the next ensure() rebuilds).
   void invalidate() { valid_ = false; }
@@ -234,7 +235,6 @@ class ProximityList {
   std::vector<double> near_gap_;
   std::vector<char> near_kind_;
   std::vector<char> near_flag_;          ///< per entry of the list: in the near list (scratch)
-  std::vector<char> near_triangle_flag_; ///< per triangle: in the near list (scratch)
   std::vector<int> near_triangles_;      ///< nearTriangles()
   std::vector<int> near_triangle_begin_; ///< (num_triangles + 1) CSR of near_triangle_entry_
   std::vector<int> near_triangle_entry_; ///< near entries grouped by triangle, ascending within each
