@@ -49,6 +49,20 @@ Vec3 solveInertia(const Mat3& inertia, const Vec3& torque) {
   return inertia.completeOrthogonalDecomposition().solve(torque);
 }
 
+namespace {
+
+/// Inertia tensor of the nodes (point masses) about the point p [kg m^2].
+Mat3 inertiaAbout(const IndexList& nodes, const Positions& x, const Eigen::VectorXd& node_mass, const Vec3& p) {
+  Mat3 inertia = Mat3::Zero();
+  for (int i : nodes) {
+    const Vec3 r = x.col(i) - p;
+    inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+  }
+  return inertia;
+}
+
+}  // namespace
+
 void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Eigen::VectorXd& node_mass,
                             const Vec3& torque, Forces& out) {
   // Centre of mass and inertia tensor about it.
@@ -60,24 +74,15 @@ void addTorqueAsNodalForces(const IndexList& nodes, const Positions& x, const Ei
   }
   if (!(mass > 0.0)) return;
   com /= mass;
-  Mat3 inertia = Mat3::Zero();
-  for (int i : nodes) {
-    const Vec3 r = x.col(i) - com;
-    inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
-  }
   // Angular acceleration of the segment as a rigid body, then f_i = m_i alpha x r_i.
-  const Vec3 alpha = solveInertia(inertia, torque);
+  const Vec3 alpha = solveInertia(inertiaAbout(nodes, x, node_mass, com), torque);
   for (int i : nodes) out.col(i) += node_mass(i) * alpha.cross(x.col(i) - com);
 }
 
 void addTorqueAboutPivot(const IndexList& nodes, const IndexList& reaction, const Vec3& pivot, const Positions& x,
                          const Eigen::VectorXd& node_mass, const Vec3& torque, Forces& out) {
   if (reaction.empty()) return;
-  Mat3 inertia = Mat3::Zero();
-  for (int i : nodes) {
-    const Vec3 r = x.col(i) - pivot;
-    inertia += node_mass(i) * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
-  }
+  const Mat3 inertia = inertiaAbout(nodes, x, node_mass, pivot);
   if (!(inertia.trace() > 0.0)) return;
   const Vec3 alpha = solveInertia(inertia, torque);
   Vec3 net = Vec3::Zero();
