@@ -261,7 +261,7 @@ void ContactTerm::nodeTrianglePass(const Positions& x) {
           // Quick rejections: beyond the band from the plane (or a degenerate triangle), or
           // outside the inflated box; then the full narrow phase.
           if (!(std::abs(triangle_plane_.col(t).head<3>().dot(x_a - x.col(i))) < band)) return;
-          if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
+          if (outsideBox(x_a, box_lower_.col(t), box_upper_.col(t))) return;
           NodeTriangleProximity p;
           if (!nodeTriangleProximity(x_a, x.col(i), x.col(j), x.col(k), p)) return;
           const double distance = std::abs(p.signed_distance);

@@ -219,7 +219,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
         if (i == a || j == a || k == a) return;
         if (!exclusions_.empty() && exclusions_.excludes(a, i, j, k)) return;
-        if ((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any()) return;
+        if (outsideBox(x_a, box_lower_.col(t), box_upper_.col(t))) return;
         s.node.push_back(a);
         s.triangle.push_back(t);
       });
@@ -304,7 +304,7 @@ void ProximityList::rebuildNear(const Positions& x, double skin) {
     for (int e = begin(a); e < end(a); ++e) {
       const int t = triangle_[static_cast<std::size_t>(e)];
       const bool inside = !(std::abs(near_plane_.col(t).head<3>().dot(x_a) - near_plane_(3, t)) >= plane_reach) &&
-                          !((x_a.array() < box_lower_.col(t).array()).any() || (x_a.array() > box_upper_.col(t).array()).any());
+                          !outsideBox(x_a, box_lower_.col(t), box_upper_.col(t));
       near_flag_[static_cast<std::size_t>(e)] = inside ? 1 : 0;
       count += inside ? 1 : 0;
     }

@@ -104,6 +104,12 @@ inline void footprintBox(const Vec3& a, const Vec3& b, const Vec3& c, double ban
   upper += grow;
 }
 
+/// True if p lies outside the axis-aligned box [lower, upper] (columns of the box matrices).
+template <typename Lower, typename Upper>
+inline bool outsideBox(const Vec3& p, const Lower& lower, const Upper& upper) {
+  return (p.array() < lower.array()).any() || (p.array() > upper.array()).any();
+}
+
 /// Closest points of segments P0P1 and Q0Q1: P0 + s (P1 - P0) and Q0 + t (Q1 - Q0).
 struct EdgeEdgeProximity {
   double s = 0.0;               ///< parameter on edge P, in [0, 1]
