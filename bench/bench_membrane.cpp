@@ -82,7 +82,12 @@ void BM_MembraneAntenna(benchmark::State& st) {
   if (!cache.count(refinement)) {
     try {
       Scenario s = loadScenarioFile(sourceDir() + "/config/iae_antenna.yaml");
-      for (MemberParams& m : s.members) m.refinement = refinement;
+      for (MemberParams& m : s.members) {
+        m.refinement = refinement;
+        if (m.type != MemberType::Lens) continue;
+        m.fold.pattern = FoldPattern::LensFold;  // as bench_step: session 12's start
+        m.fold.canopy_offset_m = 0.001;
+      }
       cache[refinement] = std::make_shared<Model>(buildModel(s, buildAssembly(s)));
     } catch (const std::exception& e) {
       st.SkipWithError(e.what());

@@ -60,6 +60,13 @@ Scenario antennaScenario(int refinement, int threads) {
   for (MemberParams& m : s.members) m.refinement = refinement;
   s.integrator.threads = threads;
   s.integrator.relaxation_steps = 0;
+  // Session 12's lens_fold start (the shipped lens_pleat is refused above refinement 2, and the
+  // figures stay comparable with the earlier sessions': docs/PERFORMANCE.md, session 13).
+  for (MemberParams& m : s.members) {
+    if (m.type != MemberType::Lens) continue;
+    m.fold.pattern = FoldPattern::LensFold;
+    m.fold.canopy_offset_m = 0.001;
+  }
   return s;
 }
 

@@ -8,9 +8,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <set>
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
+#include "inflatable_deployment/core/geometry/fold_models.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 #include "config_error_fixtures.hpp"
 #include "member_fixtures.hpp"
@@ -250,12 +252,69 @@ TEST(GeometryLens, MaxHeightSetsTheFoldedHeight) {
   EXPECT_EQ(configErrorKey([&] { bad.fold.validate("members.lens.fold", MemberType::Lens); }), "members.lens.fold.max_height_m");
 }
 
-// fold.pattern lens_pleat (fold_models.hpp): the nested accordion solved for the least edge
-// strain. At the antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper
-// resolution) measured RMS strain 10.8 %, max 28.5 % (all shortening), against lens_fold's
-// 41.0 % / 44.2 % at the same envelope; at refinement 2 (sides 48) 12.5 % / 27.3 %. Bounds: RMS
-// below 13 % (14 % refined) and max below 32 % (the solve's result with a margin), stretch below
-// 0.1 % (its weight is 1000 x shortening's).
+// lensDiagonalMirrored: the lens_pleat mesh's edge set is mapped onto itself by the reflection
+// about every pleat's inner and outer meridian plane (so the pleat, solved with one radius and
+// height per ring and per node of a period, meets the same diagonals on both of its flanks);
+// lens_fold's one-direction diagonals are not (the check can fail). Period 2 (sides = nodes per
+// ring) and period 4 (refinement 2, sides 24). The unstressed mesh only: no fold is solved.
+TEST(GeometryLens, PleatMeshDiagonalsMirrorEveryPleat) {
+  auto symmetricEdges = [](const MemberParams& lens, int period) {
+    const geometry::MemberGeometry a = geometry::lensUnstressed(lens, geometry::Placement{});
+    const Eigen::Matrix2Xi edges = uniqueEdges(a.triangles);
+    const int n = 24 * lens.refinement;
+    // Node k is position j of ring r (MemberGeometry::rings: apex, reflector rings, canopy rings,
+    // apex); its mirror image about the meridian plane of position c is position 2c - j.
+    const auto num_nodes = static_cast<size_t>(a.unstressed.cols());
+    std::vector<int> ring_of(num_nodes), slot_of(num_nodes);
+    for (size_t r = 0; r < a.rings.size(); ++r) {
+      for (size_t j = 0; j < a.rings[r].size(); ++j) {
+        ring_of[static_cast<size_t>(a.rings[r][j])] = static_cast<int>(r);
+        slot_of[static_cast<size_t>(a.rings[r][j])] = static_cast<int>(j);
+      }
+    }
+    std::set<std::pair<int, int>> set;
+    for (int e = 0; e < edges.cols(); ++e) set.emplace(std::min(edges(0, e), edges(1, e)), std::max(edges(0, e), edges(1, e)));
+    for (int c = 0; c < n; c += period / 2) {  // inner (c = 0 mod period) and outer meridian planes
+      const double phi = 2.0 * kPi * c / n;
+      const Vec3 w(-std::sin(phi), std::cos(phi), 0.0);  // normal of the meridian plane
+      auto mirror = [&](int k) {
+        const IndexList& ring = a.rings[static_cast<size_t>(ring_of[static_cast<size_t>(k)])];
+        const int size = static_cast<int>(ring.size());
+        const int image = ring[static_cast<size_t>(((2 * c - slot_of[static_cast<size_t>(k)]) % size + size) % size)];
+        const Vec3 x = a.unstressed.col(k);
+        EXPECT_NEAR((a.unstressed.col(image) - (x - 2.0 * w.dot(x) * w)).norm(), 0.0, 1e-9);  // it is the mirror image
+        return image;
+      };
+      for (const auto& pr : set) {
+        const int p = mirror(pr.first), q = mirror(pr.second);
+        if (!set.count({std::min(p, q), std::max(p, q)})) return false;
+      }
+    }
+    return true;
+  };
+  for (int refinement : {1, 2}) {
+    MemberParams lens = antennaLens(refinement, "film");
+    lens.fold.pattern = FoldPattern::LensPleat;
+    lens.fold.fold_ratio = 0.35;
+    lens.fold.canopy_offset_m = 0.015;
+    lens.fold.sides = 24;
+    const int period = 2 * 24 * refinement / lens.fold.sides;
+    EXPECT_TRUE(symmetricEdges(lens, period)) << "refinement " << refinement;
+    lens.fold.pattern = FoldPattern::LensFold;
+    EXPECT_FALSE(symmetricEdges(lens, period)) << "refinement " << refinement;
+  }
+}
+
+// fold.pattern lens_pleat (fold_models.hpp), the antenna's lens fold: the nested accordion solved
+// for the least edge strain with no triangle stretched in any direction, on a mesh whose quad
+// diagonals are mirror-symmetric about every pleat's inner and outer meridian planes. At the
+// antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper resolution) measured
+// RMS edge strain 10.6 %, max 16.2 % (all shortening), largest principal strain 5e-5, against
+// lens_fold's 39.8 % / 43.9 %; at refinement 2 (sides 48) 7.5 % / 11.4 %, 5e-5. (Session 12's
+// pleat, one diagonal direction and edges only: 10.8 % / 28.5 %, but its triangles sheared and
+// stretched by up to 11 % across their shortened edges.) Bounds: RMS below 12 % (8.5 % refined),
+// max below 18 % (13 % refined), the solve's results with a margin of about 12 %; no edge
+// stretched by 0.1 % and no triangle by 0.1 % in any direction.
 TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
   for (int refinement : {1, 2}) {
     MemberParams lens = antennaLens(refinement, "film");
@@ -267,13 +326,17 @@ TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
     shortened.fold.pattern = FoldPattern::LensFold;
     const Assembly a = buildAssembly(singleMemberScenario(lens));
     const Assembly b = buildAssembly(singleMemberScenario(shortened));
-    ASSERT_EQ(a.triangles, b.triangles);  // same topology as the unstressed lens
+    // The same nodes, counts and unstressed positions as lens_fold's lens; only the diagonals of
+    // the quads on the rising half of each pleat differ.
+    ASSERT_EQ(a.triangles.cols(), b.triangles.cols());
+    ASSERT_EQ(a.unstressed, b.unstressed);
     const auto r = foldReports(a, 0.05), rb = foldReports(b, 0.05);
     printFoldReports(std::cout, r);
     printFoldReports(std::cout, rb);
-    EXPECT_LT(r[0].strain.rms, refinement == 1 ? 0.13 : 0.14);
-    EXPECT_LT(r[0].strain.max_abs, 0.32);
+    EXPECT_LT(r[0].strain.rms, refinement == 1 ? 0.12 : 0.085);
+    EXPECT_LT(r[0].strain.max_abs, refinement == 1 ? 0.18 : 0.13);
     EXPECT_LT(r[0].strain.max_tensile, 1e-3);
+    EXPECT_LT(r[0].strain.max_principal, 1e-3);
     if (refinement == 1) {
       EXPECT_LT(r[0].strain.rms, 0.3 * rb[0].strain.rms);  // lens_fold at 0.35 is not valid refined
     }
@@ -311,4 +374,10 @@ TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
   bad.fold.max_height_m = 0.02;  // below 2 x canopy_offset_m of 15 mm
   bad.fold.canopy_offset_m = 0.015;
   EXPECT_EQ(configErrorKey([&] { buildAssembly(singleMemberScenario(bad)); }), "lens.fold.max_height_m");
+  // Above refinement 2 the dense solve would take hours: refused, naming the refinement.
+  MemberParams big = antennaLens(3, "film");
+  big.fold.pattern = FoldPattern::LensPleat;
+  big.fold.canopy_offset_m = 0.015;
+  big.fold.sides = 72;
+  EXPECT_EQ(configErrorKey([&] { buildAssembly(singleMemberScenario(big)); }), "lens.refinement");
 }

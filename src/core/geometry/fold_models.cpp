@@ -408,14 +408,9 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
     for (int t = 0; t < g.triangles.cols(); ++t) {
       const int a = g.triangles(0, t), b = g.triangles(1, t), c = g.triangles(2, t);
       const Vec3 E1 = g.unstressed.col(b) - g.unstressed.col(a), E2 = g.unstressed.col(c) - g.unstressed.col(a);
-      const Vec3 e1 = x.col(b) - x.col(a), e2 = x.col(c) - x.col(a);
-      Eigen::Matrix2d G, gm;
+      Eigen::Matrix2d G;
       G << E1.dot(E1), E1.dot(E2), E1.dot(E2), E2.dot(E2);
-      gm << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
-      // Largest eigenvalue of G^-1 gm: the principal stretch squared.
-      const Eigen::Matrix2d m2 = G.inverse() * gm;
-      const double tr = m2.trace(), det = m2.determinant();
-      const double lam = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+      const double lam = largestStretchSquared(G.inverse(), x.col(b) - x.col(a), x.col(c) - x.col(a));  // principal stretch^2
       mx = std::max(mx, std::sqrt(std::max(0.0, lam)) - 1.0);
     }
     if (rms) {
@@ -508,6 +503,14 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
 // ------------------------------------------------------------------------------------------
 // Lens
 
+bool lensDiagonalMirrored(const MemberParams& m, int n, int j) {
+  if (m.fold.pattern != FoldPattern::LensPleat) return false;
+  const int sides = m.fold.sides;
+  if (sides < 4 || sides % 2 != 0 || sides > n || (2 * n) % sides != 0) return false;  // pleatLens rejects it
+  const int period = 2 * n / sides;
+  return j % period < period / 2;
+}
+
 MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
   requirePositive(m.name + ".aperture_m", m.aperture_m);
   requirePositive(m.name + ".focal_length_m", m.focal_length_m);
@@ -543,8 +546,17 @@ MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
   // Reflector: normal along +e3 (outward); canopy: reversed winding (normal -e3).
   std::vector<Eigen::Vector3i> tris;
   for (int j = 0; j < ix.n; ++j) tris.emplace_back(ix.reflector(0, 0), ix.reflector(1, j), ix.reflector(1, j + 1));
+  // Quad (i, j) between rings i, i+1 and meridians j, j+1: diagonal (i, j)-(i+1, j+1), or for
+  // lens_pleat on the rising half of a pleat (from its inner meridian towards its outer one)
+  // the mirrored (i, j+1)-(i+1, j), so that every pleat's diagonals are mirror-symmetric about
+  // its inner and outer meridian planes (see lensDiagonalMirrored).
   for (int i = 1; i < ix.nr; ++i) {
     for (int j = 0; j < ix.n; ++j) {
+      if (lensDiagonalMirrored(m, ix.n, j)) {
+        tris.emplace_back(ix.reflector(i, j), ix.reflector(i + 1, j), ix.reflector(i, j + 1));
+        tris.emplace_back(ix.reflector(i, j + 1), ix.reflector(i + 1, j), ix.reflector(i + 1, j + 1));
+        continue;
+      }
       tris.emplace_back(ix.reflector(i, j), ix.reflector(i + 1, j), ix.reflector(i + 1, j + 1));
       tris.emplace_back(ix.reflector(i, j), ix.reflector(i + 1, j + 1), ix.reflector(i, j + 1));
     }
@@ -552,6 +564,11 @@ MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
   for (int j = 0; j < ix.n; ++j) tris.emplace_back(ix.canopy(0, 0), ix.canopy(1, j + 1), ix.canopy(1, j));
   for (int i = 1; i < ix.nr; ++i) {
     for (int j = 0; j < ix.n; ++j) {
+      if (lensDiagonalMirrored(m, ix.n, j)) {
+        tris.emplace_back(ix.canopy(i, j), ix.canopy(i, j + 1), ix.canopy(i + 1, j));
+        tris.emplace_back(ix.canopy(i, j + 1), ix.canopy(i + 1, j + 1), ix.canopy(i + 1, j));
+        continue;
+      }
       tris.emplace_back(ix.canopy(i, j), ix.canopy(i + 1, j + 1), ix.canopy(i + 1, j));
       tris.emplace_back(ix.canopy(i, j), ix.canopy(i, j + 1), ix.canopy(i + 1, j + 1));
     }

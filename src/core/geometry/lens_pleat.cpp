@@ -20,6 +20,9 @@ namespace geometry {
 
 namespace {
 
+constexpr int kPleatMaxReflectorTriangles = 1500;  ///< refinement 2 of the paper's 8 x 24 rings (1,488)
+constexpr int kPleatMaxUnknowns = 200;             ///< refinement 2 with 24 sides (193)
+
 /// The reflector at the member's own resolution (rings x nodes per ring, refined), in member-local
 /// coordinates, with the pleat's unknowns: the apex height, then per ring i = 1..nr and per
 /// azimuth class c = j mod period (one period = two polygon sides) a radius and a height.
@@ -40,6 +43,10 @@ struct PleatProblem {
   std::vector<std::pair<int, int>> far_pairs;  ///< triangle pairs sharing no node
   std::vector<double> azimuth;                 ///< unstressed azimuth of ring position j [rad]
   double azimuth_slack = 0.0;                  ///< bound of the azimuth offsets / node spacing [-]
+
+  std::vector<Eigen::Matrix2d> rest_metric_inverse;  ///< per reflector triangle: G^-1 of its unstressed edges
+  bool use_clearance = true;   ///< the clearance barrier on (off in the presolve)
+  double stretch_weight = 0.0;  ///< weight of a triangle's principal stretch (> 0 only) against an edge strain
 
   static constexpr int kPerNode = 3;  ///< radius, height, azimuth offset
   int numParams() const { return 1 + kPerNode * period * nr; }
@@ -102,6 +109,18 @@ struct PleatProblem {
     const double len = n.norm();
     return len > 0.0 ? n.z() / len : -1.0;
   }
+  /// The largest principal stretch of triangle t minus 1, weighted (blended as edgeResidual) when
+  /// positive: the edges may all be shortened while the triangle is sheared and stretched across
+  /// them (a tension the membrane stores), which the edge residuals alone do not see.
+  double stretchResidual(const Positions& x, int t) const {
+    if (stretch_weight <= 0.0) return 0.0;
+    const Vec3 a = x.col(triangles(0, t));
+    const double lambda = largestStretchSquared(rest_metric_inverse[static_cast<size_t>(t)], x.col(triangles(1, t)) - a, x.col(triangles(2, t)) - a);
+    const double eps = 0.5 * (lambda - 1.0);  // Green strain of the principal direction
+    const double blend = 0.5 * (1.0 + std::tanh(eps / 3e-3));
+    return stretch_weight * blend * eps;
+  }
+
   double normalResidual(const Positions& x, int t) const {
     const double nz = normalZ(x, t);
     return nz < min_normal_z ? normal_weight * (min_normal_z - nz) / min_normal_z : 0.0;
@@ -138,8 +157,9 @@ struct PleatProblem {
     for (size_t e = 0; e < edges.size(); ++e) s += std::pow(edgeResidual(x, e), 2);
     for (int t = 0; t < triangles.cols(); ++t) {
       if (!(normalZ(x, t) > 0.0)) return std::numeric_limits<double>::infinity();
-      s += std::pow(normalResidual(x, t), 2);
+      s += std::pow(normalResidual(x, t), 2) + std::pow(stretchResidual(x, t), 2);
     }
+    if (!use_clearance) return s;
     for (const auto& pr : nearPairs(x, clearance)) {
       const double d = distance(x, pr);
       if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
@@ -169,6 +189,13 @@ PleatProblem pleatProblem(const MemberParams& m, const FoldOptions& o, double r_
   pb.triangles = g.triangles.leftCols(ix.reflectorTriangles());
   for (int j = 0; j < ix.n; ++j) {
     pb.azimuth.push_back(2.0 * kPi * j / ix.n);
+  }
+  pb.stretch_weight = o.lens_pleat_stretch_weight;
+  for (int t = 0; t < pb.triangles.cols(); ++t) {
+    const Vec3 a = pb.rest.col(pb.triangles(0, t)), e1 = pb.rest.col(pb.triangles(1, t)) - a, e2 = pb.rest.col(pb.triangles(2, t)) - a;
+    Eigen::Matrix2d g;
+    g << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+    pb.rest_metric_inverse.push_back(g.inverse());
   }
   const Eigen::Matrix2Xi edges = uniqueEdges(pb.triangles);
   for (int e = 0; e < edges.cols(); ++e) {
@@ -265,18 +292,21 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
     // clearance plus what a step of `step` moves a node (at most step x r_max < 1e-6 m). The
     // others' rows of the Jacobian are exactly zero, so leaving them out changes nothing.
     std::vector<std::pair<int, int>> active;
-    for (const auto& pr : pb.nearPairs(x, pb.clearance + 1e-6)) {
-      if (pb.distance(x, pr) < pb.clearance + 1e-6) active.push_back(pr);
+    if (pb.use_clearance) {
+      for (const auto& pr : pb.nearPairs(x, pb.clearance + 1e-6)) {
+        if (pb.distance(x, pr) < pb.clearance + 1e-6) active.push_back(pr);
+      }
     }
     const int na = static_cast<int>(active.size());
     const std::vector<std::vector<int>> pairs_of = byUnknown(na, [&](int q) {
       const std::array<int, 3> a = triangleNodes(active[static_cast<size_t>(q)].first), b = triangleNodes(active[static_cast<size_t>(q)].second);
       return std::array<int, 6>{a[0], a[1], a[2], b[0], b[1], b[2]};
     });
-    Eigen::VectorXd r(ne + na + nn);
+    Eigen::VectorXd r(ne + na + 2 * nn);
     for (int e = 0; e < ne; ++e) r[e] = pb.edgeResidual(x, static_cast<size_t>(e));
     for (int q = 0; q < na; ++q) r[ne + q] = pb.pairResidual(x, active[static_cast<size_t>(q)]);
     for (int t = 0; t < nn; ++t) r[ne + na + t] = pb.normalResidual(x, t);
+    for (int t = 0; t < nn; ++t) r[ne + na + nn + t] = pb.stretchResidual(x, t);
     Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(r.size(), np);
     for (int k = 0; k < np; ++k) {
       Eigen::VectorXd pk = p;
@@ -286,7 +316,10 @@ Eigen::VectorXd solvePleat(const PleatProblem& pb, Eigen::VectorXd p, int max_it
       for (int q : pairs_of[static_cast<size_t>(k)]) {
         jac(ne + q, k) = (pb.pairResidual(xk, active[static_cast<size_t>(q)]) - r[ne + q]) / step;
       }
-      for (int t : tris_of[static_cast<size_t>(k)]) jac(ne + na + t, k) = (pb.normalResidual(xk, t) - r[ne + na + t]) / step;
+      for (int t : tris_of[static_cast<size_t>(k)]) {
+        jac(ne + na + t, k) = (pb.normalResidual(xk, t) - r[ne + na + t]) / step;
+        jac(ne + na + nn + t, k) = (pb.stretchResidual(xk, t) - r[ne + na + nn + t]) / step;
+      }
     }
     const Eigen::MatrixXd jtj = jac.transpose() * jac;
     const Eigen::VectorXd g = jac.transpose() * r;
@@ -330,6 +363,17 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   if (!(m.fold.layer_clearance_m > 0.0)) {
     throw ConfigError(m.name + ".fold.layer_clearance_m", toText(m.fold.layer_clearance_m), "a positive clearance [m]");
   }
+  // One dense Levenberg-Marquardt problem over every pair of reflector triangles: at refinement 2
+  // (1,488 reflector triangles) 20 s with sides = nodes per ring, 76 s with 24 sides; at 4 it
+  // would take hours, so larger meshes are refused with the alternatives named.
+  const int period = 2 * ix.n / sides;
+  const int unknowns = 1 + 3 * period * ix.nr, reflector_triangles = ix.reflectorTriangles();
+  if (reflector_triangles > kPleatMaxReflectorTriangles || unknowns > kPleatMaxUnknowns) {
+    throw ConfigError(m.name + ".refinement", toText(m.refinement),
+                      "a lens_pleat mesh of at most " + toText(kPleatMaxReflectorTriangles) + " reflector triangles and " +
+                          toText(kPleatMaxUnknowns) + " unknowns (here " + toText(reflector_triangles) + " and " + toText(unknowns) +
+                          "; refinement <= 2 with sides = nodes_per_ring x refinement, or fold.pattern lens_fold)");
+  }
   const double a = 0.5 * m.aperture_m;
   const double height = m.fold.max_height_m > 0.0 ? m.fold.max_height_m : o.lens_max_height_m;
   if (!(height > 2.0 * offset)) {
@@ -345,7 +389,21 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
                       "a lens_pleat envelope whose nested accordion is free of intersection (raise fold_ratio or max_height_m, "
                       "or use sides = nodes_per_ring)");
   }
-  const Eigen::VectorXd solution = solvePleat(pb, start, o.lens_pleat_max_iterations);
+  // Presolve with soft weights and no clearance barrier (stretch lens_pleat_presolve_tension_weight
+  // x shortening, the face-tilt barrier unnormalised): the stiff barriers of the solve proper
+  // hold Levenberg-Marquardt in the accordion's neighbourhood (RMS 17 %, max 46 % at the
+  // antenna's fold, against 10.6 % / 16.2 % from the presolve). Its result is kept only if the
+  // solve proper can start from it (no two triangles intersect, no face turned over).
+  Eigen::VectorXd solution = start;
+  {
+    PleatProblem soft = pb;
+    soft.use_clearance = false;
+    soft.tension_weight = o.lens_pleat_presolve_tension_weight;
+    soft.normal_weight = o.lens_pleat_presolve_normal_weight * soft.min_normal_z;
+    const Eigen::VectorXd presolved = solvePleat(soft, start, o.lens_pleat_presolve_iterations);
+    if (std::isfinite(pb.cost(pb.place(presolved)))) solution = presolved;
+  }
+  solution = solvePleat(pb, solution, o.lens_pleat_max_iterations);
   // The mesh itself is solved (refined meshes too: mapped onto a coarse fold, the affine maps of
   // its shortened triangles stretched other directions, by up to 20 % at refinement 2).
   const Positions x = pb.place(solution);

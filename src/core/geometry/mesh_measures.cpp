@@ -46,7 +46,25 @@ StrainStats memberEdgeStrain(const Assembly& as, int member, const Positions& x)
   }
   s.num_edges = static_cast<int>(edges.cols());
   s.rms = s.num_edges > 0 ? std::sqrt(sum2 / s.num_edges) : 0.0;
+  s.max_principal = -std::numeric_limits<double>::infinity();
+  for (int t = mm.first_triangle; t < mm.first_triangle + mm.num_triangles; ++t) {
+    const int a = as.triangles(0, t), b = as.triangles(1, t), c = as.triangles(2, t);
+    const Vec3 r1 = as.unstressed.col(b) - as.unstressed.col(a), r2 = as.unstressed.col(c) - as.unstressed.col(a);
+    Eigen::Matrix2d rest;
+    rest << r1.dot(r1), r1.dot(r2), r1.dot(r2), r2.dot(r2);
+    const double lambda = largestStretchSquared(rest.inverse(), x.col(b) - x.col(a), x.col(c) - x.col(a));
+    s.max_principal = std::max(s.max_principal, 0.5 * (lambda - 1.0));
+  }
+  if (mm.num_triangles == 0) s.max_principal = 0.0;
   return s;
+}
+
+double largestStretchSquared(const Eigen::Matrix2d& rest_metric_inverse, const Vec3& e1, const Vec3& e2) {
+  Eigen::Matrix2d g;
+  g << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+  const Eigen::Matrix2d m2 = rest_metric_inverse * g;
+  const double tr = m2.trace(), det = m2.determinant();
+  return 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
 }
 
 Envelope envelope(const Positions& x, const IndexList& nodes, const Vec3& origin, const Vec3& axis) {
@@ -244,13 +262,15 @@ std::vector<FoldReport> foldReports(const Assembly& as, double cutoff) {
 
 void printFoldReports(std::ostream& out, const std::vector<FoldReport>& reports) {
   out << std::left << std::setw(14) << "member" << std::right << std::setw(7) << "nodes" << std::setw(7) << "tris"
-      << std::setw(11) << "max|eps|" << std::setw(11) << "rms eps" << std::setw(11) << "max tens" << std::setw(10)
+      << std::setw(11) << "max|eps|" << std::setw(11) << "rms eps" << std::setw(11) << "max tens" << std::setw(11)
+      << "max prin" << std::setw(10)
       << "R [m]" << std::setw(10) << "H [m]" << std::setw(12) << "min d [m]" << std::setw(13) << "V_unstr"
       << std::setw(13) << "V_design" << std::setw(13) << "V_folded" << "\n";
   for (const auto& r : reports) {
     out << std::left << std::setw(14) << r.member << std::right << std::setw(7) << r.num_nodes << std::setw(7)
         << r.num_triangles << std::setprecision(4) << std::setw(11) << r.strain.max_abs << std::setw(11) << r.strain.rms
-        << std::setw(11) << r.strain.max_tensile << std::setw(10) << r.folded_envelope.radius_m << std::setw(10)
+        << std::setw(11) << r.strain.max_tensile << std::setw(11) << r.strain.max_principal << std::setw(10)
+        << r.folded_envelope.radius_m << std::setw(10)
         << r.folded_envelope.height_m << std::setw(12) << r.min_distance_m << std::setw(13) << r.unstressed_volume_m3
         << std::setw(13) << r.design_volume_m3 << std::setw(13) << r.folded_volume_m3 << "\n";
   }

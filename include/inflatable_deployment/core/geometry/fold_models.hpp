@@ -49,8 +49,11 @@
 ///   The folded lens is a graph over the (radius, azimuth) disk, so it cannot interpenetrate;
 ///   its edges are shortened (compression, taken up as slack by the wrinkling model), never
 ///   noticeably stretched.
-///   Folded (pleatLens, pattern lens_pleat; lens_pleat.cpp): the reflector becomes a nested
-///   accordion, solved for the least edge strain:
+///   Folded (pleatLens, pattern lens_pleat, the antenna's; lens_pleat.cpp): the reflector becomes
+///   a nested accordion, solved for the least edge strain with no triangle stretched:
+///   - the mesh: on the rising half of every pleat period (from its inner meridian towards its
+///     outer one) the quads take the mirrored diagonal (lensDiagonalMirrored), so the diagonals
+///     are mirror-symmetric about every pleat's inner and outer meridian planes, as the pleat is;
 ///   - every ring is a star polygon in azimuth: `sides` / 2 points, the pleat's inner nodes
 ///     on their unstressed meridian planes, the outer ones free in azimuth within
 ///     lens_pleat_azimuth_slack of the node spacing, each node at its own radius and height
@@ -58,19 +61,26 @@
 ///   - the rings alternate between the top and the bottom of the height budget (the meridian's
 ///     accordion), and each ring's star lies outside the one before it;
 ///   - Levenberg-Marquardt minimises the edges' strain (stretch weighted
-///     lens_pleat_tension_weight x shortening), with barriers keeping non-adjacent reflector
-///     triangles layer_clearance_m apart and every face's unit normal at an axial component of
-///     at least lens_pleat_min_normal_z, within radius fold_ratio x D / 2 and the height budget.
-///     It starts from an accordion that satisfies both and never accepts a step that makes
-///     two triangles intersect or a face turn over;
+///     lens_pleat_tension_weight x shortening) and every triangle's largest principal Green
+///     strain when positive (weight lens_pleat_stretch_weight: edges at length or shortened do
+///     not keep a sheared triangle from being stretched across them), with barriers keeping
+///     non-adjacent reflector triangles layer_clearance_m apart and every face's unit normal at
+///     an axial component of at least lens_pleat_min_normal_z, within radius fold_ratio x D / 2
+///     and the height budget. It starts from an accordion that satisfies both, presolved with
+///     soft weights and no clearance barrier (lens_pleat_presolve_*; kept only if free of
+///     intersection), and never accepts a step that makes two triangles intersect or a face
+///     turn over;
 ///   - so the reflector stays a graph over the rim plane, and step (1) of METHOD.md 1.3 applies as
 ///     written: the canopy is its mirror image translated canopy_offset_m down the axis (an
 ///     isometry of the reflector: the canopy's strains are the reflector's), clear of every
 ///     reflector face by canopy_offset_m x lens_pleat_min_normal_z.
 ///   The member's own mesh is solved, refined or not (sides = nodes per ring keeps one pleat per
-///   two nodes). Antenna (fold_ratio 0.35, canopy 15 mm under): RMS strain 10.8 %, max 28 %, no
-///   stretch, 0.30 mm between layers, against lens_fold's 39.8 % / 44 %; at refinement 2 with
-///   sides 48, 12.5 % / 27 %, no stretch.
+///   two nodes). Antenna (fold_ratio 0.35, canopy 15 mm under): RMS edge strain 10.6 %, max
+///   16.2 %, no edge stretched and no triangle stretched in any direction (largest principal
+///   strain 5e-5), 0.30 mm between layers, about 6 s to solve, against lens_fold's 39.8 % /
+///   43.9 %; at refinement 2 with sides 48, 7.5 % / 11.4 %, about 20 s. Why not less: the
+///   graph over the rim plane (what lets the canopy nest by translation without crossing) is
+///   what binds. Without it the same unknowns reach 1 % strain, through the reflector itself.
 
 #include <string>
 #include <vector>
@@ -117,6 +127,16 @@ struct FoldOptions {
   /// so the canopy translated canopy_offset_m down the axis clears it by offset x this.
   double lens_pleat_min_normal_z = 0.02;
   int lens_pleat_max_iterations = 300;  ///< lens_pleat: Levenberg-Marquardt iterations at most
+  /// lens_pleat: weight of a triangle's largest principal Green strain, when positive, against an
+  /// edge's strain [-]: with the edges all at length or shortened a triangle can still be
+  /// sheared and stretched across them (tension the membrane stores: 145 kJ in the antenna's lens
+  /// without this residual, its triangles stretched by up to 19.6 %).
+  double lens_pleat_stretch_weight = 100.0;
+  /// lens_pleat presolve (no clearance barrier): stretched edges weighted this x shortened ones [-].
+  double lens_pleat_presolve_tension_weight = 30.0;
+  /// lens_pleat presolve: the face-tilt barrier's weight, per unit of n_z below the bound [-].
+  double lens_pleat_presolve_normal_weight = 10.0;
+  int lens_pleat_presolve_iterations = 300;  ///< lens_pleat presolve: iterations at most
   // IAE antenna layout (METHOD 1.5)
   double base_circle_radius_m = 0.12; ///< tube bottoms on this circle about the base point [m]
   /// Antenna tubes (one band of triangles per segment at paper resolution): crease layer gap / R1
@@ -208,8 +228,16 @@ MemberGeometry torusUnstressed(const MemberParams& member, const Placement& plac
 void foldTorus(const MemberParams& member, const FoldOptions& options, const Placement& placement,
                double centre_offset_m, MemberGeometry& geometry);
 
-/// Unstressed lens: rim centre at placement origin, reflector vertex along +e3.
+/// Unstressed lens: rim centre at placement origin, reflector vertex along +e3. Its quads'
+/// diagonals follow lensDiagonalMirrored (so they depend on the fold pattern).
 MemberGeometry lensUnstressed(const MemberParams& member, const Placement& placement);
+
+/// Whether the lens quads between meridians j and j+1 (of n per ring) take the mirrored diagonal
+/// (i, j+1)-(i+1, j) instead of (i, j)-(i+1, j+1): for lens_pleat with a valid `sides`, on the
+/// rising half of every pleat period 2 n / sides (j mod period < period / 2), so that the
+/// diagonals are mirror-symmetric about each pleat's inner and outer meridian planes; lens_fold
+/// keeps one direction everywhere.
+bool lensDiagonalMirrored(const MemberParams& member, int nodes_per_ring, int j);
 
 /// Folded lens (construction in the file doc) with rim centre at `placement`.
 void foldLens(const MemberParams& member, const FoldOptions& options, const Placement& placement,

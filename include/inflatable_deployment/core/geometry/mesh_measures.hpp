@@ -27,9 +27,17 @@ struct StrainStats {
   double max_tensile = 0.0;   ///< max(eps, 0) [-]
   double max_compressive = 0.0;  ///< max(-eps, 0) [-]
   int num_edges = 0;
+  /// Largest principal Green strain over the member's triangles [-]: above 0, some direction of a
+  /// triangle is stretched (a tension the membrane stores) even if none of its edges is, as
+  /// when a triangle is sheared with its edges shortened.
+  double max_principal = 0.0;
 };
-/// Over the unique edges of the member's triangles.
+/// Over the unique edges of the member's triangles (max_principal over its triangles).
 StrainStats memberEdgeStrain(const Assembly& assembly, int member, const Positions& x);
+
+/// Largest eigenvalue of G^-1 g, g the metric of the edge vectors (e1, e2) of a triangle and G
+/// that of its unstressed ones (inverse given): the square of its largest principal stretch.
+double largestStretchSquared(const Eigen::Matrix2d& rest_metric_inverse, const Vec3& e1, const Vec3& e2);
 
 /// Bounding cylinder of a node set about an axis through `origin` along `axis`.
 struct Envelope {
