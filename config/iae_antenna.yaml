@@ -60,7 +60,11 @@ members:
     # the tubes' second segments swing through as they straighten (a point at radius r is swept
     # below 1.81 m + 2 (r - 1.0 m)); at 0.35 (1.05 m) it clears them. At 0.5 it was pushed 0.6 m
     # off the axis, caught, and tube_1 buckled (docs/VALIDATION.md 3).
-    fold: {pattern: lens_fold, fold_ratio: 0.35, sides: 24, canopy_offset_m: 0.001}
+    # lens_pleat: 12 radial pleats per ring nested in a meridional accordion, solved for the least
+    # edge strain with no triangle stretched in any direction (max 16.2 %, RMS 10.6 %, all
+    # shortening; lens_fold: 43.9 % / 39.8 %); the canopy is its translate 15 mm down the axis, so
+    # the layers are 0.30 mm apart (h* 0.15 mm). It needs relaxation_scope: member (below).
+    fold: {pattern: lens_pleat, fold_ratio: 0.35, sides: 24, canopy_offset_m: 0.015}
 
 gas:
   specific_gas_constant_j_kgk: 296.798   # nitrogen
@@ -129,9 +133,10 @@ valve_schedule:                       # tubes and torus first, then the lens
   - {time_s: 0.0, valve: torus_inlet_16, action: open}
   - {time_s: 7.0, valve: lens_inlet, action: open}
 
-# Slack residual 1e-5 (not the default 1e-3): the stowed lens is drawn in to half its size, and at
-# 1e-3 the residual stiffness of its slack, strongly compressed triangles stores 4.6 kJ (SVK energy
-# of Green strains near -0.375) that it releases in the first milliseconds (lens nodes at 28 m/s).
+# Slack residual 1e-5 (not the default 1e-3): chosen for the lens_fold start, whose lens was drawn
+# in to half its size; at 1e-3 the residual stiffness of its slack, strongly compressed triangles
+# stored 4.6 kJ (SVK energy of Green strains near -0.375), released in the first milliseconds
+# (lens nodes at 28 m/s). Kept with lens_pleat: the ensemble of docs/VALIDATION.md ran with it.
 membrane: {wrinkling: true, slack_residual_factor: 1.0e-5}
 hinges: {enabled: true, exponent_coefficient: 3.12}
 # Mass-proportional damping 0.5 % at 1 Hz (was 5 %): in orbit it is a drag on rigid motion, and
@@ -150,10 +155,12 @@ contact: {enabled: true, thickness_m: 0.0, stiffness_n_m: 0.0, damping_ratio: 0.
 # needs no tension limit (cables_reel_tension_n: 0).
 joints: {closing_time_s: 3.0, cables_take_up_slack: false, cables_reel_in_at_s: 3.5, cables_reel_tension_n: 0.0, lens_restraint_release_s: 5.0}
 gravity: {enabled: false}
-# The stowed fold stores 604 J of strain energy (tube bands sheared by their crease gap): it is
-# relaxed by kinetic damping before t = 0 with the valves shut (9,677 steps, 28 J left), instead
-# of being released as a 25 m/s collapse of the crease rings (docs/VALIDATION.md 3).
-integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 10.0, threads: 0, relaxation_steps: 20000}
+# The stowed fold stores 561 J of strain energy (tube bands sheared by their crease gap): it is
+# relaxed by kinetic damping before t = 0 with the valves shut (85 steps, 13.5 J left), instead
+# of being released as a 25 m/s collapse of the crease rings (docs/VALIDATION.md 3). Each
+# member's nodes are stopped at their own kinetic-energy peaks (relaxation_scope: member): with
+# the pleated lens under the global scope, session 10's tubes stalled as inverted Vs.
+integrator: {time_step_s: 0.0, safety_factor: 0.9, substep_if_unstable: false, duration_s: 10.0, threads: 0, relaxation_steps: 20000, relaxation_scope: member}
 output:
   frame_interval_s: 0.05
   history_interval_s: 0.005
