@@ -15,6 +15,7 @@
 
 #include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/model.hpp"
+#include "inflatable_deployment/core/scenario_loader.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -26,6 +27,21 @@ inline std::string sourceDir() {
   const size_t cut = file.rfind("bench/bench_common.hpp");
   if (cut == std::string::npos || cut == 0) return ".";
   return file.substr(0, cut - 1);
+}
+
+/// config/iae_antenna.yaml with every member at `refinement` and the lens folded as session 12
+/// (lens_fold, canopy 1 mm under the reflector): the shipped lens_pleat is refused above
+/// refinement 2, and the figures stay comparable with the earlier sessions' (docs/PERFORMANCE.md,
+/// session 13).
+inline Scenario benchAntennaScenario(int refinement) {
+  Scenario s = loadScenarioFile(sourceDir() + "/config/iae_antenna.yaml");
+  for (MemberParams& m : s.members) {
+    m.refinement = refinement;
+    if (m.type != MemberType::Lens) continue;
+    m.fold.pattern = FoldPattern::LensFold;
+    m.fold.canopy_offset_m = 0.001;
+  }
+  return s;
 }
 
 /// One Kapton-like film material "film" (defaults of MembraneMaterial).

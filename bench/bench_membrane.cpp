@@ -81,13 +81,7 @@ void BM_MembraneAntenna(benchmark::State& st) {
   const int refinement = static_cast<int>(st.range(0));
   if (!cache.count(refinement)) {
     try {
-      Scenario s = loadScenarioFile(sourceDir() + "/config/iae_antenna.yaml");
-      for (MemberParams& m : s.members) {
-        m.refinement = refinement;
-        if (m.type != MemberType::Lens) continue;
-        m.fold.pattern = FoldPattern::LensFold;  // as bench_step: session 12's start
-        m.fold.canopy_offset_m = 0.001;
-      }
+      const Scenario s = benchAntennaScenario(refinement);
       cache[refinement] = std::make_shared<Model>(buildModel(s, buildAssembly(s)));
     } catch (const std::exception& e) {
       st.SkipWithError(e.what());

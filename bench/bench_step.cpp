@@ -56,17 +56,9 @@ double secondsSince(Clock::time_point start) { return std::chrono::duration<doub
 /// the folded configuration itself (no initial relaxation: every restart() would repeat it, and
 /// the figures stay comparable with the earlier sessions').
 Scenario antennaScenario(int refinement, int threads) {
-  Scenario s = loadScenarioFile(sourceDir() + "/config/iae_antenna.yaml");
-  for (MemberParams& m : s.members) m.refinement = refinement;
+  Scenario s = benchAntennaScenario(refinement);
   s.integrator.threads = threads;
   s.integrator.relaxation_steps = 0;
-  // Session 12's lens_fold start (the shipped lens_pleat is refused above refinement 2, and the
-  // figures stay comparable with the earlier sessions': docs/PERFORMANCE.md, session 13).
-  for (MemberParams& m : s.members) {
-    if (m.type != MemberType::Lens) continue;
-    m.fold.pattern = FoldPattern::LensFold;
-    m.fold.canopy_offset_m = 0.001;
-  }
   return s;
 }
 

@@ -84,7 +84,7 @@ TEST(AntennaDeployment, FoldedStartFigures) {
 // resolution. Measured (deploy_sim --export-only): edges max |eps| / RMS, largest principal
 // Green strain of the triangles:
 // - tubes 0.44 % / 0.20 %, principal 3.1 %: the Z-fold's bands are sheared by the crease gap
-//   (187 J per tube), which the initial relaxation releases before t = 0;
+//   (186 J per tube), which the initial relaxation releases before t = 0;
 // - torus 10.5 % / 7.8 %, principal -1e-5: every side drawn slack on purpose (foldTorus: a
 //   straight flattened side cannot be isometric, so it is shortened rather than stretched);
 // - lens (lens_pleat) 16.2 % / 10.6 %, principal 5e-5: 12 pleats per 24-node ring that keep the
@@ -160,7 +160,7 @@ TEST(AntennaDeployment, FoldedMembersStoreOnlyTheirResidual) {
 // that damping). Fold-overs are flaps turning over a shared edge or crease nodes passing their
 // own fold line's triangles, the unresolved creases of the paper resolution (proximity_list.hpp):
 // bounded here, the crossings must be none. Without the relaxation: 0 crossings but 160
-// fold-overs (the stored 608 J collapsed the crease rings at up to 25 m/s).
+// fold-overs (with session 4's lens_fold start, the stored 608 J collapsed the crease rings at up to 25 m/s).
 // (Refinement 4, 9,578 nodes, over its first 5 ms, relaxed: 0 crossings, 0 fold-overs, 0.17 %;
 // 74 s of wall time, so a documented run, docs/VALIDATION.md, not a unit test.)
 
@@ -222,9 +222,13 @@ TEST(AntennaDeployment, InitialRelaxationSettlesTheStowedAntennaWithTheValvesShu
 // gone (session 13), so the start is rebuilt: lens_fold, the global relaxation stopped after 142
 // steps (the middle compartments at 3.9e-5 and 6.3e-5 m^3) and the floor raised to 1e-4 m^3
 // (gas.minimum_volume_m3), which puts all six at it. They must open as the gas comes in: each
-// above 10 x the floor at 0.1 s (measured 0.0033-0.0039 m^3, 33-39 x). (Session 11, with the old
+// above 10 x the floor at 0.1 s (measured 0.0033-0.0039 m^3, 33-39 x, session 14). (Session 11, with the old
 // start: 0.0021-0.0023 m^3; before the fix a compartment at the floor carried no load, and all
-// six were still at the floor. This start was not re-run against the old pressure.cpp.)
+// six were still at the floor.) This start does not tell the fix apart: with session 11's clamp
+// put back (session 14) the six open as well, 33-43 x (why was
+// not examined). The fix's guard is the unit test
+// Pressure.CompartmentClampedAtItsMinimumVolumeKeepsItsLoad, which fails with the clamp; this one
+// checks, end to end, that the antenna's flat tube compartments open as the gas comes in.
 TEST(AntennaDeployment, FlatTubeCompartmentsOpenUnderPressure) {
   DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
                                        {parseOverride("integrator.threads=1"), parseOverride("integrator.duration_s=0.1"),

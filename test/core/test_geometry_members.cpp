@@ -310,7 +310,7 @@ TEST(GeometryLens, PleatMeshDiagonalsMirrorEveryPleat) {
 // diagonals are mirror-symmetric about every pleat's inner and outer meridian planes. At the
 // antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper resolution) measured
 // RMS edge strain 10.6 %, max 16.2 % (all shortening), largest principal strain 5e-5, against
-// lens_fold's 39.8 % / 43.9 %; at refinement 2 (sides 48) 7.5 % / 11.4 %, 5e-5. (Session 12's
+// lens_fold's 39.8 % / 43.9 %; at refinement 2 (sides 48) 7.5 % / 11.4 %, 5e-5. (Session 10's
 // pleat, one diagonal direction and edges only: 10.8 % / 28.5 %, but its triangles sheared and
 // stretched by up to 11 % across their shortened edges.) Bounds: RMS below 12 % (8.5 % refined),
 // max below 18 % (13 % refined), the solve's results with a margin of about 12 %; no edge
@@ -380,4 +380,13 @@ TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
   big.fold.canopy_offset_m = 0.015;
   big.fold.sides = 72;
   EXPECT_EQ(configErrorKey([&] { buildAssembly(singleMemberScenario(big)); }), "lens.refinement");
+  // At paper resolution few sides mean long periods: 4 sides of a 24-node ring, 12 nodes per
+  // period, 1 + 3 x 12 x 8 = 289 unknowns: refused, naming the sides (6 sides give 193).
+  MemberParams few = antennaLens(1, "film");
+  few.fold.pattern = FoldPattern::LensPleat;
+  few.fold.canopy_offset_m = 0.015;
+  few.fold.sides = 4;
+  EXPECT_EQ(geometry::pleatUnknowns(4, 8, 24), 289);
+  EXPECT_EQ(geometry::pleatUnknowns(6, 8, 24), 193);
+  EXPECT_EQ(configErrorKey([&] { buildAssembly(singleMemberScenario(few)); }), "lens.fold.sides");
 }

@@ -506,10 +506,14 @@ void foldTorus(const MemberParams& m, const FoldOptions& o, const Placement& p, 
 bool lensDiagonalMirrored(const MemberParams& m, int n, int j) {
   if (m.fold.pattern != FoldPattern::LensPleat) return false;
   const int sides = m.fold.sides;
-  if (sides < 4 || sides % 2 != 0 || sides > n || (2 * n) % sides != 0) return false;  // pleatLens rejects it
+  if (!pleatSidesValid(sides, n)) return false;  // pleatLens rejects it
   const int period = 2 * n / sides;
   return j % period < period / 2;
 }
+
+bool pleatSidesValid(int sides, int n) { return sides >= 4 && sides % 2 == 0 && sides <= n && (2 * n) % sides == 0; }
+
+int pleatUnknowns(int sides, int rings, int n) { return 1 + 3 * (2 * n / sides) * rings; }
 
 MemberGeometry lensUnstressed(const MemberParams& m, const Placement& p) {
   requirePositive(m.name + ".aperture_m", m.aperture_m);

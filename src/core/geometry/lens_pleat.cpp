@@ -25,7 +25,8 @@ constexpr int kPleatMaxUnknowns = 200;             ///< refinement 2 with 24 sid
 
 /// The reflector at the member's own resolution (rings x nodes per ring, refined), in member-local
 /// coordinates, with the pleat's unknowns: the apex height, then per ring i = 1..nr and per
-/// azimuth class c = j mod period (one period = two polygon sides) a radius and a height.
+/// azimuth class c = j mod period (one period = two polygon sides) a radius, a height and an
+/// azimuth offset (pleatUnknowns).
 struct PleatProblem {
   int nr = 0;
   int n = 0;
@@ -46,7 +47,7 @@ struct PleatProblem {
 
   std::vector<Eigen::Matrix2d> rest_metric_inverse;  ///< per reflector triangle: G^-1 of its unstressed edges
   bool use_clearance = true;   ///< the clearance barrier on (off in the presolve)
-  double stretch_weight = 0.0;  ///< weight of a triangle's principal stretch (> 0 only) against an edge strain
+  double stretch_weight = 0.0;  ///< weight of a triangle's largest principal Green strain (> 0 only) against an edge strain
 
   static constexpr int kPerNode = 3;  ///< radius, height, azimuth offset
   int numParams() const { return 1 + kPerNode * period * nr; }
@@ -109,7 +110,7 @@ struct PleatProblem {
     const double len = n.norm();
     return len > 0.0 ? n.z() / len : -1.0;
   }
-  /// The largest principal stretch of triangle t minus 1, weighted (blended as edgeResidual) when
+  /// The largest principal Green strain of triangle t (1/2 (lambda^2 - 1)), weighted (blended as edgeResidual) when
   /// positive: the edges may all be shortened while the triangle is sheared and stretched across
   /// them (a tension the membrane stores), which the edge residuals alone do not see.
   double stretchResidual(const Positions& x, int t) const {
@@ -353,7 +354,7 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   const double fr = m.fold.fold_ratio;
   if (!(fr > 0.0 && fr <= 1.0)) throw ConfigError(m.name + ".fold.fold_ratio", toText(fr), "a value in (0, 1]");
   const int sides = m.fold.sides;
-  if (sides < 4 || sides % 2 != 0 || sides > ix.n || (2 * ix.n) % sides != 0) {
+  if (!pleatSidesValid(sides, ix.n)) {
     throw ConfigError(m.name + ".fold.sides", toText(sides),
                       "an even number >= 4 dividing 2 x the ring's " + toText(ix.n) + " nodes (nodes_per_ring x refinement), at most " +
                           toText(ix.n));
@@ -366,13 +367,22 @@ void pleatLens(const MemberParams& m, const FoldOptions& o, const Placement& p, 
   // One dense Levenberg-Marquardt problem over every pair of reflector triangles: at refinement 2
   // (1,488 reflector triangles) 20 s with sides = nodes per ring, 76 s with 24 sides; at 4 it
   // would take hours, so larger meshes are refused with the alternatives named.
-  const int period = 2 * ix.n / sides;
-  const int unknowns = 1 + 3 * period * ix.nr, reflector_triangles = ix.reflectorTriangles();
-  if (reflector_triangles > kPleatMaxReflectorTriangles || unknowns > kPleatMaxUnknowns) {
+  // The mesh's size is the refinement's; the unknowns, for a given mesh, are the pleat's (fewer
+  // sides, longer periods, more unknowns), so each limit names its own key.
+  const int unknowns = pleatUnknowns(sides, ix.nr, ix.n), reflector_triangles = ix.reflectorTriangles();
+  if (reflector_triangles > kPleatMaxReflectorTriangles) {
     throw ConfigError(m.name + ".refinement", toText(m.refinement),
-                      "a lens_pleat mesh of at most " + toText(kPleatMaxReflectorTriangles) + " reflector triangles and " +
-                          toText(kPleatMaxUnknowns) + " unknowns (here " + toText(reflector_triangles) + " and " + toText(unknowns) +
-                          "; refinement <= 2 with sides = nodes_per_ring x refinement, or fold.pattern lens_fold)");
+                      "a lens_pleat mesh of at most " + toText(kPleatMaxReflectorTriangles) + " reflector triangles (here " +
+                          toText(reflector_triangles) + "; refinement <= 2, or fold.pattern lens_fold)");
+  }
+  if (unknowns > kPleatMaxUnknowns) {
+    int fewest = 0;  // the fewest valid sides within the limit (sides = n always is: 1 + 6 nr)
+    for (int s = 4; s <= ix.n && fewest == 0; ++s) {
+      if (pleatSidesValid(s, ix.n) && pleatUnknowns(s, ix.nr, ix.n) <= kPleatMaxUnknowns) fewest = s;
+    }
+    throw ConfigError(m.name + ".fold.sides", toText(sides),
+                      "at most " + toText(kPleatMaxUnknowns) + " lens_pleat unknowns (here " + toText(unknowns) +
+                          "): sides >= " + toText(fewest) + " that divides 2 x " + toText(ix.n) + ", or fold.pattern lens_fold");
   }
   const double a = 0.5 * m.aperture_m;
   const double height = m.fold.max_height_m > 0.0 ? m.fold.max_height_m : o.lens_max_height_m;

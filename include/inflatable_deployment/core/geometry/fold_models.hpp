@@ -80,7 +80,7 @@
 ///   strain 5e-5), 0.30 mm between layers, about 6 s to solve, against lens_fold's 39.8 % /
 ///   43.9 %; at refinement 2 with sides 48, 7.5 % / 11.4 %, about 20 s. Why not less: the
 ///   graph over the rim plane (what lets the canopy nest by translation without crossing) is
-///   what binds. Without it the same unknowns reach 1 % strain, through the reflector itself.
+///   what binds. Without it the same unknowns reach 1.6 % strain, through the reflector itself.
 
 #include <string>
 #include <vector>
@@ -238,6 +238,14 @@ MemberGeometry lensUnstressed(const MemberParams& member, const Placement& place
 /// diagonals are mirror-symmetric about each pleat's inner and outer meridian planes; lens_fold
 /// keeps one direction everywhere.
 bool lensDiagonalMirrored(const MemberParams& member, int nodes_per_ring, int j);
+
+/// Whether lens_pleat's `sides` fits a ring of n nodes: even, >= 4, at most n and dividing 2 n
+/// (one pleat period, 2 n / sides nodes, per two sides). pleatLens rejects any other.
+bool pleatSidesValid(int sides, int nodes_per_ring);
+
+/// lens_pleat's unknowns for nr rings of n nodes folded into `sides` (valid): the apex height,
+/// then a radius, a height and an azimuth offset per ring and per node of one pleat period.
+int pleatUnknowns(int sides, int rings, int nodes_per_ring);
 
 /// Folded lens (construction in the file doc) with rim centre at `placement`.
 void foldLens(const MemberParams& member, const FoldOptions& options, const Placement& placement,
