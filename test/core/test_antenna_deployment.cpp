@@ -11,6 +11,7 @@
 #include <vector>
 #include <iostream>
 
+#include "inflatable_deployment/core/contact/contact_model.hpp"
 #include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/forces/cable.hpp"
 #include "inflatable_deployment/core/gas/gas_model.hpp"
@@ -91,16 +92,23 @@ TEST(AntennaDeployment, FoldedStartFigures) {
 //   reflector a graph over its rim plane cannot give back the whole ring length; what is left is
 //   shortening, which the tension-field membrane carries as slack.
 // Bounds: the measures with a margin of about 12 %, no member stretched by more than 0.1 % along
-// an edge, and only the tubes' sheared bands above 0.1 % in any direction. The whole fold fits
-// the stowage cylinder (radius 2 m, height 2.6 m) with the torus axis at 1.8 m.
+// an edge, and only the tubes' sheared bands above 0.1 % in any direction. Within each member no
+// two non-adjacent triangles closer than the derived contact thickness h* (0.15 mm; measured
+// tubes 0.29 mm, torus 2.5 mm, lens 0.30 mm), and no node of the whole assembly within h* of a
+// triangle (the start-up check). The whole fold fits the stowage cylinder (radius 2 m, height
+// 2.6 m); the torus axis at 1.8 m is test_geometry_antenna.cpp's.
 TEST(AntennaDeployment, ShippedFoldBoundsPerMember) {
   const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
   const Assembly assembly = buildAssembly(scenario);
   const auto reports = foldReports(assembly, 0.05);
   printFoldReports(std::cout, reports);
+  const contact::ContactModel contact = contact::ContactModel::resolve(scenario.contact, assembly);
+  std::printf("h* = %.4g m\n", contact.thickness_m);
+  EXPECT_NO_THROW(contact::checkConfigurationFreeOfContact(contact, assembly));
   ASSERT_EQ(reports.size(), 5u);
   for (const FoldReport& r : reports) {
     EXPECT_LT(r.strain.max_tensile, 1e-3) << r.member;
+    EXPECT_GT(r.min_distance_m, contact.thickness_m) << r.member;
     if (r.member.rfind("tube_", 0) == 0) {
       EXPECT_LT(r.strain.max_abs, 0.005) << r.member;
       EXPECT_LT(r.strain.max_principal, 0.035) << r.member;
