@@ -207,7 +207,15 @@ int run(const Scenario& scenario, const Options& o) {
       std::cout << "  " << std::left << std::setw(16) << p.name << std::right << std::fixed << std::setprecision(3) << std::setw(9)
                 << p.seconds << " s " << std::setprecision(1) << std::setw(6) << (total > 0 ? 100.0 * p.seconds / total : 0.0)
                 << " %\n";
-    std::cout << std::defaultfloat;
+    const ContactDiagnostics& c = session.state().contact;
+    const long long steps = session.state().steps;
+    std::cout << std::defaultfloat << "contact lists: " << c.list_rebuilds << " rebuilds, " << c.near_list_rebuilds
+              << " near rebuilds over " << steps << " steps";
+    if (c.list_rebuilds > 0 && c.near_list_rebuilds > 0) {
+      std::cout << " (one per " << std::setprecision(3) << static_cast<double>(steps) / static_cast<double>(c.list_rebuilds) << " and "
+                << static_cast<double>(steps) / static_cast<double>(c.near_list_rebuilds) << " steps)" << std::setprecision(6);
+    }
+    std::cout << "\n";
   }
   return code;
 }

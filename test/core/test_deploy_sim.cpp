@@ -141,6 +141,14 @@ TEST(DeploySim, ShortRunLeavesEveryOutput) {
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_EQ(summary["status"].as<std::string>(), "finished");
   EXPECT_NEAR(summary["simulated_time_s"].as<double>(), 0.004, 2e-5);
+  // The contact lists' rebuilds: the first step builds both; every rebuild of the list rebuilds
+  // its near list; at most two of each per step (the penalty's and the filter's ensure()).
+  const long long steps = summary["steps"].as<long long>();
+  const long long rebuilds = summary["contact_list_rebuilds"].as<long long>();
+  const long long near_rebuilds = summary["contact_near_list_rebuilds"].as<long long>();
+  EXPECT_GE(rebuilds, 1);
+  EXPECT_GE(near_rebuilds, rebuilds);
+  EXPECT_LE(near_rebuilds, 2 * steps);
 }
 
 class Interrupted : public ::testing::TestWithParam<int> {};

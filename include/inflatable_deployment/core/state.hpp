@@ -64,6 +64,8 @@ struct ContactDiagnostics {
   long long total_collisions = 0; ///< cumulative over the run
   int zone_nodes = 0;             ///< nodes moved rigidly in impact zones this step (the filter's fallback)
   long long total_zone_nodes = 0; ///< cumulative over the run
+  long long list_rebuilds = 0;      ///< rebuilds of the shared proximity list so far (its skin: proximity_list.hpp)
+  long long near_list_rebuilds = 0; ///< rebuilds of its near list so far
 };
 
 /// Why the run is paused (numerical guard), empty if running.

@@ -128,6 +128,8 @@ bool ContactTerm::filterUpdate(StepContext& ctx, Positions& next) {
   d.zone_nodes = report.zone_nodes;
   d.total_collisions += report.collisions;
   d.total_zone_nodes += report.zone_nodes;
+  d.list_rebuilds = list_.rebuilds();  // the filter's own ensure() may have rebuilt them
+  d.near_list_rebuilds = list_.nearRebuilds();
   if (!report.resolved) {
     throw NumericalError("contact: the collision filter could not keep node " + std::to_string(report.first_node) +
                          " from passing through a triangle (impact zones did not converge after " +
@@ -510,6 +512,8 @@ double ContactTerm::evaluate(const Positions& x, Forces& force, ContactDiagnosti
   diagnostics.total_crossings += diagnostics.crossings;
   diagnostics.total_fold_overs += diagnostics.fold_overs;
   diagnostics.energy_j = energy;
+  diagnostics.list_rebuilds = list_.rebuilds();
+  diagnostics.near_list_rebuilds = list_.nearRebuilds();
   return energy;
 }
 

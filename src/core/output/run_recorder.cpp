@@ -276,6 +276,8 @@ void RunRecorder::writeSummary(const State& state, const RunInfo& info) {
   j << "  \"fold_overs\": " << state.contact.total_fold_overs << ",\n";
   j << "  \"collisions\": " << state.contact.total_collisions << ",\n";
   j << "  \"impact_zone_nodes\": " << state.contact.total_zone_nodes << ",\n";
+  j << "  \"contact_list_rebuilds\": " << state.contact.list_rebuilds << ",\n";
+  j << "  \"contact_near_list_rebuilds\": " << state.contact.near_list_rebuilds << ",\n";
   j << "  \"paused\": " << (state.pause.paused ? "true" : "false") << ",\n";
   j << "  \"pause_reason\": " << jsonString(state.pause.reason) << ",\n";
   j << "  \"compartments\": {";
