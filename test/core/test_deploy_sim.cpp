@@ -1,6 +1,7 @@
 // deploy_sim end to end: a short validation-tube run leaves summary.json, the CSV histories and
 // a parsable VTK series with the right counts; a run interrupted by SIGINT or killed by SIGKILL
-// leaves valid files; a bad scenario exits non-zero with one line naming the key.
+// leaves valid files; a bad scenario exits non-zero with one line naming the key; --export-only
+// writes both configurations and prints the fold table.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -225,4 +226,27 @@ TEST(DeploySim, BackwardEulerEndToEnd) {
   const std::string log = slurp(dir + "_tube.log");
   EXPECT_NE(log.find("integrator.scheme"), std::string::npos) << log;
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+}
+
+// Issue 3: `deploy_sim --export-only` writes both configurations (VTK .vtp, DXF 3DFACE) and prints
+// the fold table, then exits 0 without integrating (no summary.json).
+TEST(DeploySim, ExportOnlyWritesBothConfigurationsAndTheFoldTable) {
+  const std::string dir = tempDir("export");
+  const pid_t pid = start({"--scenario", kScenario, "--out", dir, "--export-only"}, dir + ".log");
+  ASSERT_EQ(waitExit(pid), 0) << slurp(dir + ".log");
+  const std::string log = slurp(dir + ".log");
+  for (const char* header : {"member", "nodes", "tris", "max|eps|", "rms eps", "max tens", "max prin", "min d [m]", "V_unstr"})
+    EXPECT_NE(log.find(header), std::string::npos) << header << "\n" << log;
+  // The tube's row: its name, 252 nodes, 480 triangles.
+  EXPECT_TRUE(std::regex_search(log, std::regex("\\ntube +252 +480 "))) << log;
+  for (const char* config : {"unstressed", "folded"}) {
+    const std::string vtp = slurp(dir + "/" + config + ".vtp");
+    EXPECT_NE(vtp.find("NumberOfPoints=\"252\""), std::string::npos) << config;
+    EXPECT_NE(vtp.find("NumberOfPolys=\"480\""), std::string::npos) << config;
+    const std::string dxf = slurp(dir + "/" + config + ".dxf");
+    size_t faces = 0;
+    for (size_t p = dxf.find("3DFACE"); p != std::string::npos; p = dxf.find("3DFACE", p + 1)) ++faces;
+    EXPECT_EQ(faces, 480u) << config;
+  }
+  EXPECT_FALSE(exists(dir + "/summary.json"));
 }
