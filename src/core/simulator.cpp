@@ -43,7 +43,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   if (!model_) throw Error("Simulator: null model");
   const Model& m = *model_;
   const IntegratorParams& params = m.scenario.integrator;
-  if (params.threads < 0) throw ConfigError("integrator.threads", toText(params.threads), "0 (all cores) or a positive count");
+  if (params.threads < 0) throw ConfigError("integrator.threads", toText(params.threads), "0 (automatic: one thread per 20,000 triangles, at most all cores) or a positive count");
   // Automatic: one thread per kTrianglesPerThread triangles, at most all cores. Below that the
   // fork/join cost of the parallel loops exceeds the work they share (measured: the 480-triangle
   // validation tube steps 14x slower on 2 threads of a loaded 2-core machine than on 1).

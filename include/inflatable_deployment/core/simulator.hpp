@@ -29,7 +29,7 @@
 /// above energy_blowup_factor x (|initial| + |work| + 1 J), pauses the run (state.pause) and
 /// keeps the last finite configuration. No allocation inside an explicit step() (except the pause
 /// message); a backward-Euler step allocates in the sparse LU's factorisation (Eigen).
-/// OpenMP threads: IntegratorParams::threads (0 = all cores), set at each step; results are
+/// OpenMP threads: IntegratorParams::threads (0 = automatic, one per 20,000 triangles), set at each step; results are
 /// bit-identical for a given thread count (the built-in terms: for any thread count).
 ///
 /// Sources: simulator.cpp (terms, the explicit step, the books both steps share) and
