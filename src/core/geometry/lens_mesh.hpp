@@ -1,7 +1,7 @@
 #pragma once
 /// @file lens_mesh.hpp
 /// Private to the fold models: the lens's node numbering, shared by the two lens folds (lens_fold
-/// in fold_models.cpp, lens_pleat in lens_pleat.cpp), and lens_fold's canopy nesting step.
+/// in lens_fold.cpp, lens_pleat in lens_pleat.cpp), and lens_fold's canopy nesting step.
 
 #include "inflatable_deployment/core/geometry/fold_models.hpp"
 
