@@ -15,12 +15,7 @@
 #include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/model.hpp"
 
-#if __has_include("inflatable_deployment/core/geometry/build_assembly.hpp") && \
-    __has_include("inflatable_deployment/core/scenario_loader.hpp")
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
-#include "inflatable_deployment/core/scenario_loader.hpp"
-#define IDP_BENCH_ANTENNA 1
-#endif
 
 using namespace inflatable_deployment::core;
 using namespace inflatable_deployment::core::bench;
@@ -74,7 +69,6 @@ void BM_EdgeSpringReferenceSheet(benchmark::State& st) {
 BENCHMARK(BM_MembraneSheet)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_EdgeSpringReferenceSheet)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-#ifdef IDP_BENCH_ANTENNA
 /// The IAE antenna at paper resolution x refinement, folded configuration.
 void BM_MembraneAntenna(benchmark::State& st) {
   static std::map<int, std::shared_ptr<Model>> cache;
@@ -92,7 +86,6 @@ void BM_MembraneAntenna(benchmark::State& st) {
   runMembrane(st, model, model.assembly.folded);
 }
 BENCHMARK(BM_MembraneAntenna)->ArgsProduct({{1, 4}, {1, 2}})->Unit(benchmark::kMicrosecond)->UseRealTime();
-#endif
 
 }  // namespace
 

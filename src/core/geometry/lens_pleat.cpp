@@ -50,7 +50,7 @@ struct PleatProblem {
   double stretch_weight = 0.0;  ///< weight of a triangle's largest principal Green strain (> 0 only) against an edge strain
 
   static constexpr int kPerNode = 3;  ///< radius, height, azimuth offset
-  int numParams() const { return 1 + kPerNode * period * nr; }
+  int numParams() const { return pleatUnknowns(2 * n / period, nr, n); }  ///< period = 2 n / sides
   int radiusParam(int i, int c) const { return 1 + kPerNode * ((i - 1) * period + c); }
   int paramCount(int first) const { return first == 0 ? 1 : kPerNode; }
   int nodeParam(int node) const { return node == 0 ? 0 : radiusParam(1 + (node - 1) / n, ((node - 1) % n) % period); }
