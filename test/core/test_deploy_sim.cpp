@@ -77,6 +77,19 @@ void expectCompleteCsv(const std::string& path, size_t* rows = nullptr) {
   if (rows) *rows = n;
 }
 
+// A VTK PolyData text with the mesh's counts; `what` names it in a failure.
+void expectVtpCounts(const std::string& vtp, int nodes, int triangles, const std::string& what) {
+  EXPECT_NE(vtp.find("NumberOfPoints=\"" + std::to_string(nodes) + "\""), std::string::npos) << what;
+  EXPECT_NE(vtp.find("NumberOfPolys=\"" + std::to_string(triangles) + "\""), std::string::npos) << what;
+}
+
+// The 3DFACE entities of a DXF text.
+size_t dxfFaces(const std::string& dxf) {
+  size_t faces = 0;
+  for (size_t p = dxf.find("3DFACE"); p != std::string::npos; p = dxf.find("3DFACE", p + 1)) ++faces;
+  return faces;
+}
+
 // The .pvd lists frames; each exists and is a complete VTK PolyData with the mesh's counts.
 int expectValidSeries(const std::string& dir, int nodes, int triangles) {
   const std::string pvd = slurp(dir + "/deployment.pvd");
@@ -85,8 +98,7 @@ int expectValidSeries(const std::string& dir, int nodes, int triangles) {
   int frames = 0;
   for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
     const std::string vtp = slurp(dir + "/" + (*it)[1].str());
-    EXPECT_NE(vtp.find("NumberOfPoints=\"" + std::to_string(nodes) + "\""), std::string::npos) << (*it)[1];
-    EXPECT_NE(vtp.find("NumberOfPolys=\"" + std::to_string(triangles) + "\""), std::string::npos) << (*it)[1];
+    expectVtpCounts(vtp, nodes, triangles, (*it)[1].str());
     EXPECT_NE(vtp.find("Name=\"pressure\""), std::string::npos);
     EXPECT_NE(vtp.find("Name=\"velocity\""), std::string::npos);
     EXPECT_NE(vtp.find("</VTKFile>"), std::string::npos) << (*it)[1] << " is truncated";
@@ -135,10 +147,7 @@ TEST(DeploySim, ShortRunLeavesEveryOutput) {
   expectCompleteCsv(dir + "/compartments.csv", &rows);
   EXPECT_GT(rows, 4u);
   EXPECT_TRUE(exists(dir + "/dxf/config_t0.0000.dxf"));
-  const std::string dxf = slurp(dir + "/dxf/config_t0.0000.dxf");
-  size_t faces = 0;
-  for (size_t p = dxf.find("3DFACE"); p != std::string::npos; p = dxf.find("3DFACE", p + 1)) ++faces;
-  EXPECT_EQ(faces, 480u);
+  EXPECT_EQ(dxfFaces(slurp(dir + "/dxf/config_t0.0000.dxf")), 480u);
   const YAML::Node summary = YAML::LoadFile(dir + "/summary.json");
   EXPECT_EQ(summary["status"].as<std::string>(), "finished");
   EXPECT_NEAR(summary["simulated_time_s"].as<double>(), 0.004, 2e-5);
@@ -240,13 +249,8 @@ TEST(DeploySim, ExportOnlyWritesBothConfigurationsAndTheFoldTable) {
   // The tube's row: its name, 252 nodes, 480 triangles.
   EXPECT_TRUE(std::regex_search(log, std::regex("\\ntube +252 +480 "))) << log;
   for (const char* config : {"unstressed", "folded"}) {
-    const std::string vtp = slurp(dir + "/" + config + ".vtp");
-    EXPECT_NE(vtp.find("NumberOfPoints=\"252\""), std::string::npos) << config;
-    EXPECT_NE(vtp.find("NumberOfPolys=\"480\""), std::string::npos) << config;
-    const std::string dxf = slurp(dir + "/" + config + ".dxf");
-    size_t faces = 0;
-    for (size_t p = dxf.find("3DFACE"); p != std::string::npos; p = dxf.find("3DFACE", p + 1)) ++faces;
-    EXPECT_EQ(faces, 480u) << config;
+    expectVtpCounts(slurp(dir + "/" + config + ".vtp"), 252, 480, config);
+    EXPECT_EQ(dxfFaces(slurp(dir + "/" + config + ".dxf")), 480u) << config;
   }
   EXPECT_FALSE(exists(dir + "/summary.json"));
 }
