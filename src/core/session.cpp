@@ -197,6 +197,8 @@ unsigned long long DeploymentSession::valveRequestsApplied() const { return impl
 unsigned long long DeploymentSession::valveRequestsRejected() const { return impl_->rejected; }
 
 std::vector<TermProfile> DeploymentSession::profile() const { return impl_->simulator->profile(); }
+int DeploymentSession::threads() const { return impl_->simulator->threads(); }
+bool DeploymentSession::termSplit() const { return impl_->simulator->termSplit(); }
 
 }  // namespace core
 }  // namespace inflatable_deployment

@@ -43,13 +43,26 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   if (!model_) throw Error("Simulator: null model");
   const Model& m = *model_;
   const IntegratorParams& params = m.scenario.integrator;
-  if (params.threads < 0) throw ConfigError("integrator.threads", toText(params.threads), "0 (automatic: one thread per 20,000 triangles, at most all cores) or a positive count");
-  // Automatic: one thread per kTrianglesPerThread triangles, at most all cores. Below that the
-  // fork/join cost of the parallel loops exceeds the work they share (measured: the 480-triangle
-  // validation tube steps 14x slower on 2 threads of a loaded 2-core machine than on 1).
+  if (params.threads < 0) {
+    throw ConfigError("integrator.threads", toText(params.threads),
+                      "0 (automatic: 2 above 256 triangles, one per 20,000 triangles beyond 40,000, at most all cores) or a positive count");
+  }
+  // Loops shared by an OpenMP team pay from kTrianglesPerThread triangles per thread: below that
+  // their fork/join cost exceeds the work they share (measured: the 480-triangle validation tube
+  // steps 14x slower on 2 threads of a loaded 2-core machine than on 1, the antenna's first
+  // second 36.1 s against 23.4 s). Below 2 x that, a second thread takes whole terms instead
+  // (the term split: one hand-off per step); it pays above kTrianglesForSplit (docs/PERFORMANCE.md).
   constexpr int kTrianglesPerThread = 20000;
-  threads_ = params.threads > 0 ? params.threads
-                                : std::max(1, std::min(omp_get_num_procs(), model_->numTriangles() / kTrianglesPerThread));
+  constexpr int kTrianglesForSplit = 256;
+  const int triangles = m.numTriangles();
+  const int automatic = std::max(triangles / kTrianglesPerThread, triangles > kTrianglesForSplit ? 2 : 1);
+  threads_ = params.threads > 0 ? params.threads : std::max(1, std::min(omp_get_num_procs(), automatic));
+  if (threads_ >= 2 && triangles < 2 * kTrianglesPerThread) {
+    loop_threads_ = 1;
+    worker_ = std::make_unique<HelperThread>();
+  } else {
+    loop_threads_ = threads_;
+  }
   stable_ = estimateStableTimeStep(m);
   choice_ = chooseTimeStep(params, stable_);
   if (params.scheme != "explicit") {
@@ -84,6 +97,8 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   if (m.scenario.gravity.enabled) addSlot(std::make_unique<GravityTerm>(m));
 }
 
+Simulator::~Simulator() = default;
+
 void Simulator::addTerm(std::unique_ptr<ForceTerm> term) {
   if (!term) throw Error("Simulator::addTerm: null term");
   addSlot(std::move(term));
@@ -111,7 +126,10 @@ ForceTerm* Simulator::findTerm(const std::string& name) {
 
 std::vector<TermProfile> Simulator::profile() const {
   std::vector<TermProfile> out;
-  for (const Slot& slot : slots_) out.push_back(slot.profile);
+  for (const Slot& slot : slots_) {
+    out.push_back(slot.profile);
+    out.back().second_thread = slot.on_worker;
+  }
   if (x_unfiltered_.size() > 0) out.push_back(filter_profile_);
   if (scheme_ != Scheme::Explicit) {
     out.push_back(jacobian_profile_);
@@ -212,7 +230,8 @@ bool Simulator::step(State& state) {
   if (state.node_position.cols() != model_->numNodes() || state.rigid_body_position.cols() != static_cast<int>(model_->rigid_bodies.size())) {
     throw Error("Simulator::step: state not sized for this model (call reset())");
   }
-  omp_set_num_threads(threads_);
+  omp_set_num_threads(loop_threads_);
+  HelperScope helper(worker_.get());  // the term split's thread also takes the step's range loops
   try {
     chooseMode(state);
     if (implicit_mode_) {
@@ -450,18 +469,113 @@ bool Simulator::advance(State& state, double dt) {
 }
 
 void Simulator::computeTerms(StepContext& ctx) {
-  // Prepare (gas first), then every term into its own buffer
-  for (Slot& slot : slots_) {
-    const auto start = Clock::now();
-    slot.term->prepare(ctx);
-    slot.profile.seconds += secondsSince(start);
+  // Prepare (gas first), then every term into its own buffer. With the term split, the worker
+  // runs its terms (all standalone()) from the start, beside the caller's prepare() and compute().
+  if (!worker_) {
+    for (Slot& slot : slots_) prepareSlot(slot, ctx);
+    for (Slot& slot : slots_) computeSlot(slot, ctx);
+    return;
   }
-  for (Slot& slot : slots_) {
-    const auto start = Clock::now();
-    slot.force.setZero();
-    slot.energy = slot.term->compute(ctx, slot.force);
-    slot.profile.seconds += secondsSince(start);
-    ++slot.profile.calls;
+  if (split_calls_++ % kBalanceSteps == 0) balanceTerms();
+  split_ctx_ = &ctx;
+  const auto worker_share = [](void* self) {
+    Simulator& sim = *static_cast<Simulator*>(self);
+    for (Slot& slot : sim.slots_) {
+      if (slot.on_worker) sim.prepareSlot(slot, *sim.split_ctx_);
+    }
+    for (Slot& slot : sim.slots_) {
+      if (slot.on_worker) sim.computeSlot(slot, *sim.split_ctx_);
+    }
+  };
+  worker_->runBeside(worker_share, this, [&] {
+    for (Slot& slot : slots_) {
+      if (!slot.on_worker) prepareSlot(slot, ctx);
+    }
+    for (Slot& slot : slots_) {
+      if (!slot.on_worker) computeSlot(slot, ctx);
+    }
+  });
+  split_ctx_ = nullptr;
+}
+
+void Simulator::prepareSlot(Slot& slot, StepContext& ctx) {
+  const auto start = Clock::now();
+  slot.term->prepare(ctx);
+  const double seconds = secondsSince(start);
+  slot.profile.seconds += seconds;
+  slot.window_seconds += seconds;
+}
+
+void Simulator::computeSlot(Slot& slot, StepContext& ctx) {
+  const auto start = Clock::now();
+  slot.force.setZero();
+  slot.energy = slot.term->compute(ctx, slot.force);
+  const double seconds = secondsSince(start);
+  slot.profile.seconds += seconds;
+  slot.window_seconds += seconds;
+  ++slot.profile.calls;
+}
+
+void Simulator::balanceTerms() {
+  // Groups: a term and the terms that compute after it (ForceTerm::computesAfter()), which
+  // follow it in slot order, so each thread runs its slots in slot order. The scratch vectors
+  // are sized once (no allocation in the step after the first).
+  const std::size_t num_slots = slots_.size();
+  std::vector<int>& group = balance_group_;
+  std::vector<double>& load = balance_load_;
+  std::vector<char>& movable = balance_movable_;
+  std::vector<int>& order = balance_order_;
+  group.resize(num_slots);
+  load.assign(num_slots, 0.0);
+  movable.assign(num_slots, 1);
+  order.clear();
+  order.reserve(num_slots);
+  for (std::size_t s = 0; s < num_slots; ++s) {
+    group[s] = static_cast<int>(s);
+    const ForceTerm* before = slots_[s].term->computesAfter();
+    if (!before) continue;
+    std::size_t b = 0;
+    while (b < s && slots_[b].term.get() != before) ++b;
+    if (b == s) {
+      throw Error(std::string("Simulator: term '") + slots_[s].term->name() +
+                  "' computes after a term that is not registered before it");
+    }
+    group[s] = group[b];
+  }
+  // Each group's prepare() + compute() time since the last assignment. Before any measurement
+  // (the first assignment): the contact terms, the costliest group on both shipped scenarios,
+  // count 1 and the others a little.
+  bool measured = false;
+  for (std::size_t s = 0; s < num_slots; ++s) measured = measured || slots_[s].window_seconds > 0.0;
+  for (std::size_t s = 0; s < num_slots; ++s) {
+    const std::size_t g = static_cast<std::size_t>(group[s]);
+    load[g] += measured ? slots_[s].window_seconds : (isContact(slots_[s].term->name()) ? 1.0 : 0.5 / static_cast<double>(num_slots));
+    if (!slots_[s].term->standalone()) movable[g] = 0;  // runs after every prepare(): on the caller
+    slots_[s].window_seconds = 0.0;
+  }
+  double caller = 0.0, worker = 0.0;
+  for (std::size_t g = 0; g < num_slots; ++g) {
+    if (group[g] != static_cast<int>(g)) continue;
+    if (movable[g]) {
+      order.push_back(static_cast<int>(g));
+    } else {
+      caller += load[g];
+    }
+  }
+  // The movable groups longest first, each to the less loaded thread (the caller on a tie).
+  for (std::size_t i = 1; i < order.size(); ++i) {  // insertion sort: stable, no buffer (std::stable_sort allocates)
+    const int g = order[i];
+    std::size_t j = i;
+    for (; j > 0 && load[static_cast<std::size_t>(order[j - 1])] < load[static_cast<std::size_t>(g)]; --j) order[j] = order[j - 1];
+    order[j] = g;
+  }
+  for (std::size_t s = 0; s < num_slots; ++s) slots_[s].on_worker = false;
+  for (int g : order) {
+    const bool to_worker = worker < caller;
+    (to_worker ? worker : caller) += load[static_cast<std::size_t>(g)];
+    for (std::size_t s = 0; s < num_slots; ++s) {
+      if (group[s] == g) slots_[s].on_worker = to_worker;
+    }
   }
 }
 

@@ -144,7 +144,8 @@ int run(const Scenario& scenario, const Options& o) {
               << session.model().numTriangles() << " triangles, dt " << std::scientific << std::setprecision(3)
               << session.timeStep() << " s (limit " << session.stableTimeStep() << " s), duration "
               << std::defaultfloat << scenario.integrator.duration_s << " s, outputs in " << dir << " (built in "
-              << std::fixed << std::setprecision(2) << build_s << " s)" << std::defaultfloat << std::endl;
+              << std::fixed << std::setprecision(2) << build_s << " s), threads " << session.threads()
+              << (session.termSplit() ? " (terms split over two)" : "") << std::defaultfloat << std::endl;
   if (!o.quiet && scenario.integrator.relaxation_steps > 0) {
     const DeploymentSession::Relaxation& r = session.relaxation();
     std::cout << "initial relaxation: " << r.steps << " steps, " << r.peaks << " kinetic-energy peaks, "
@@ -156,6 +157,8 @@ int run(const Scenario& scenario, const Options& o) {
 
   Progress progress(scenario.integrator.duration_s, o.quiet);
   RunInfo info;
+  info.threads = session.threads();
+  info.term_split = session.termSplit();
   recorder.record(session.state(), true);
   recorder.writeSummary(session.state(), info);
   double next_summary = 2.0;
@@ -202,11 +205,12 @@ int run(const Scenario& scenario, const Options& o) {
   if (o.profile) {
     double total = 0.0;
     for (const auto& p : info.profile) total += p.seconds;
-    std::cout << "profile (share of the step):\n";
+    std::cout << (info.term_split ? "profile (share of both threads' time in the step; * on the second thread):\n"
+                                  : "profile (share of the step):\n");
     for (const auto& p : info.profile)
-      std::cout << "  " << std::left << std::setw(16) << p.name << std::right << std::fixed << std::setprecision(3) << std::setw(9)
-                << p.seconds << " s " << std::setprecision(1) << std::setw(6) << (total > 0 ? 100.0 * p.seconds / total : 0.0)
-                << " %\n";
+      std::cout << (p.second_thread ? "* " : "  ") << std::left << std::setw(16) << p.name << std::right << std::fixed
+                << std::setprecision(3) << std::setw(9) << p.seconds << " s " << std::setprecision(1) << std::setw(6)
+                << (total > 0 ? 100.0 * p.seconds / total : 0.0) << " %\n";
     const ContactDiagnostics& c = session.state().contact;
     const long long steps = session.state().steps;
     std::cout << std::defaultfloat << "contact lists: " << c.list_rebuilds << " rebuilds, " << c.near_list_rebuilds

@@ -4,6 +4,10 @@
 
 #include <omp.h>
 
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "inflatable_deployment/core/parallel.hpp"
@@ -63,6 +67,125 @@ TEST(Parallel, TwoThreadsSameResults) {
     in_team += omp_in_parallel() ? 1 : 0;
   });
   EXPECT_EQ(in_team, 2);
+}
+
+
+// The helper runs its job on another thread while the caller runs its own, both done on return;
+// the spin-then-sleep hand-off holds over many calls, with pauses longer than the spin between
+// some (the condition-variable path).
+TEST(Parallel, HelperRunsItsJobBesideTheCaller) {
+  HelperThread helper;
+  struct Job {
+    int value = 0;
+    std::thread::id id;
+    bool inline_only = false;
+    static void run(void* p) {
+      Job& job = *static_cast<Job*>(p);
+      ++job.value;
+      job.id = std::this_thread::get_id();
+      job.inline_only = t_inline_only;
+    }
+  } job;
+  for (int k = 0; k < 2000; ++k) {
+    bool mine_inline = false;
+    helper.runBeside(&Job::run, &job, [&] { mine_inline = t_inline_only; });
+    ASSERT_EQ(job.value, k + 1);
+    EXPECT_TRUE(mine_inline);
+    if (k % 500 == 0) std::this_thread::sleep_for(std::chrono::duration<double>(3 * HelperThread::kSpinSeconds));
+  }
+  EXPECT_NE(job.id, std::this_thread::get_id());
+  EXPECT_TRUE(job.inline_only);
+  EXPECT_FALSE(t_inline_only);  // restored on the caller
+}
+
+// An exception of either side is rethrown after both finished; the helper keeps working.
+TEST(Parallel, HelperRethrowsAfterBothFinished) {
+  HelperThread helper;
+  auto thrower = [](void*) { throw std::runtime_error("helper's job failed"); };
+  bool mine_done = false;
+  try {
+    helper.runBeside(thrower, nullptr, [&] { mine_done = true; });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "helper's job failed");
+  }
+  EXPECT_TRUE(mine_done);
+  struct Slow {
+    bool done = false;
+    static void run(void* p) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      static_cast<Slow*>(p)->done = true;
+    }
+  } slow;
+  EXPECT_THROW(helper.runBeside(&Slow::run, &slow, [] { throw std::logic_error("caller failed"); }), std::logic_error);
+  EXPECT_TRUE(slow.done);  // waited for the helper before rethrowing
+  int value = 0;
+  auto add = [](void* p) { ++*static_cast<int*>(p); };
+  helper.runBeside(add, &value, [] {});
+  EXPECT_EQ(value, 1);
+}
+
+// parallelRanges with a helper: two contiguous parts in order, every iteration once, the split
+// where asked; one part without the helper, when not worth it, or on a thread that is InlineOnly.
+TEST(Parallel, RangesShareWithTheHelperInOrder) {
+  ThreadCount restore;
+  omp_set_num_threads(1);
+  HelperThread helper;
+  auto parts_of = [](int n, bool worth, int split) {
+    std::vector<std::pair<int, int>> parts(2, {-1, -1});
+    std::vector<int> count(static_cast<size_t>(n), 0);
+    parallelRanges(n, false, worth, [&](int begin, int end, int part) {
+      parts[static_cast<size_t>(part)] = {begin, end};
+      for (int i = begin; i < end; ++i) ++count[static_cast<size_t>(i)];
+    }, split);
+    for (int c : count) EXPECT_EQ(c, 1);
+    return parts;
+  };
+  EXPECT_EQ(maxRangeParts(), 1);
+  EXPECT_EQ(parts_of(101, true, -1)[1].first, -1);  // no helper in scope
+  {
+    HelperScope scope(&helper);
+    EXPECT_EQ(maxRangeParts(), 2);
+    auto parts = parts_of(101, true, -1);
+    EXPECT_EQ(parts[0], std::make_pair(0, 51));
+    EXPECT_EQ(parts[1], std::make_pair(51, 101));
+    parts = parts_of(101, true, 90);
+    EXPECT_EQ(parts[0], std::make_pair(0, 90));
+    EXPECT_EQ(parts[1], std::make_pair(90, 101));
+    parts = parts_of(101, false, -1);
+    EXPECT_EQ(parts[0], std::make_pair(0, 101));
+    EXPECT_EQ(parts[1].first, -1);
+    {
+      InlineOnly inline_only;
+      EXPECT_EQ(maxRangeParts(), 1);
+      EXPECT_EQ(parts_of(101, true, -1)[1].first, -1);
+    }
+  }
+  EXPECT_EQ(maxRangeParts(), 1);
+}
+
+// InlineOnly keeps a thread's loops off OpenMP teams whatever the thread count.
+TEST(Parallel, InlineOnlyForksNoTeam) {
+  ThreadCount restore;
+  omp_set_num_threads(2);
+  ASSERT_TRUE(forkThreads(true));
+  InlineOnly inline_only;
+  EXPECT_FALSE(forkThreads(true));
+  EXPECT_EQ(parallelCount(10000, true, [&](int) { return omp_in_parallel() ? 1 : 0; }), 0);
+}
+
+// The split of prefix sums at half their entries.
+TEST(Parallel, SplitByEntries) {
+  const int even[] = {0, 1, 2, 3, 4, 5, 6};
+  EXPECT_EQ(splitByEntries(even, 6), 3);
+  const int heavy_last[] = {0, 10, 10, 10, 100};
+  EXPECT_EQ(splitByEntries(heavy_last, 4), 3);  // at most n - 1: the helper gets a node
+  const int heavy_first[] = {0, 90, 95, 100};
+  EXPECT_EQ(splitByEntries(heavy_first, 3), 1);
+  const int none[] = {0, 0, 0, 0, 0};
+  EXPECT_EQ(splitByEntries(none, 4), 2);  // the middle
+  const int one[] = {0, 7};
+  EXPECT_EQ(splitByEntries(one, 1), 1);
 }
 
 }  // namespace

@@ -32,6 +32,41 @@ TEST(Session, TubeValidationStepsWithFiniteState) {
   for (int n : model.assembly.fixed_nodes) EXPECT_EQ((session.state().node_position.col(n) - start.col(n)).norm(), 0.0);
 }
 
+// The validation tube (480 triangles: two threads, the term split, by the automatic rule) gives
+// the one-thread run bit for bit: every term computes on one thread in the same order, the
+// proximity list's shared loops merge in node order. 2,500 steps: past two assignments of the
+// split (kBalanceSteps), with contact, the collision filter, the gas and the hinge at work.
+TEST(Session, TermSplitGivesTheOneThreadRunBitForBit) {
+  DeploymentSession one(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
+  DeploymentSession split(shipped("tube_validation", {parseOverride("integrator.threads=0")}));
+  EXPECT_FALSE(one.termSplit());
+  ASSERT_TRUE(split.termSplit());
+  EXPECT_EQ(split.threads(), 2);
+  for (int i = 0; i < 2500; ++i) {
+    ASSERT_TRUE(one.step()) << one.state().pause.reason;
+    ASSERT_TRUE(split.step()) << split.state().pause.reason;
+  }
+  const State& a = one.state();
+  const State& b = split.state();
+  EXPECT_TRUE((a.node_position.array() == b.node_position.array()).all());
+  EXPECT_TRUE((a.node_position_prev.array() == b.node_position_prev.array()).all());
+  EXPECT_EQ(a.compartment_pressure, b.compartment_pressure);
+  EXPECT_EQ(a.energy.kinetic, b.energy.kinetic);
+  EXPECT_EQ(a.energy.balance_relative_error, b.energy.balance_relative_error);
+  EXPECT_EQ(a.contact.total_collisions, b.contact.total_collisions);
+  EXPECT_EQ(a.contact.list_rebuilds, b.contact.list_rebuilds);
+  EXPECT_GT(a.contact.active_contacts + a.contact.total_collisions, 0);  // contact was at work
+  // Both threads carry terms (early in the tube: membrane and damping on the second, contact
+  // beside the gas on the caller).
+  int second = 0, terms = 0;
+  for (const TermProfile& p : split.profile()) {
+    second += p.second_thread ? 1 : 0;
+    terms += p.calls > 0 ? 1 : 0;
+  }
+  EXPECT_GE(second, 1);
+  EXPECT_LT(second, terms);
+}
+
 TEST(Session, ValveRequestsAreValidatedAndAppliedInOrder) {
   DeploymentSession session(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
   std::string error;

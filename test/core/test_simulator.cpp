@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/forces/cable.hpp"
@@ -142,6 +143,105 @@ TEST(Simulator, BitIdenticalForOneAndTwoThreads) {
     result[threads - 1] = state.node_position;
   }
   EXPECT_TRUE((result[0].array() == result[1].array()).all());
+}
+
+namespace {
+/// A standalone point load (may run on the term split's second thread) that throws
+/// NumericalError from step `throw_at` on, and records the thread it ran on.
+class ThrowingLoad : public ForceTerm {
+ public:
+  ThrowingLoad(int node, long long throw_at) : node_(node), throw_at_(throw_at) {}
+  const char* name() const override { return "throwing_load"; }
+  ForceKind kind() const override { return ForceKind::External; }
+  bool standalone() const override { return true; }
+  double compute(StepContext& ctx, Forces& force) override {
+    thread_ = std::this_thread::get_id();
+    if (ctx.state.steps >= throw_at_) throw NumericalError("throwing_load refused the configuration");
+    force.col(node_) += Vec3(0, 0, 1.0);
+    return 0.0;
+  }
+  std::thread::id thread() const { return thread_; }
+
+ private:
+  int node_;
+  long long throw_at_;
+  std::thread::id thread_;
+};
+
+/// Reads another term's last compute() (computesAfter()).
+class After : public ForceTerm {
+ public:
+  explicit After(const ForceTerm* before) : before_(before) {}
+  const char* name() const override { return "after"; }
+  ForceKind kind() const override { return ForceKind::External; }
+  const ForceTerm* computesAfter() const override { return before_; }
+  double compute(StepContext&, Forces&) override { return 0.0; }
+
+ private:
+  const ForceTerm* before_;
+};
+}  // namespace
+
+// With two threads on a model below 40,000 triangles the terms run side by side (the term
+// split): the costliest standalone term on the second thread, the rest on the caller; an
+// exception of a term on the second thread pauses the run with its message, as on one thread,
+// and the last configuration stays finite.
+TEST(Simulator, TermSplitRunsStandaloneTermsOnTheSecondThreadAndPausesOnTheirErrors) {
+  Scenario s = filmScenario();
+  s.damping.stiffness_proportional_ratio = 1e-8;
+  s.integrator.threads = 2;
+  const Assembly a = prestretchedSheet(s, 30, 1.01);
+  auto model = std::make_shared<const Model>(buildModel(s, a));
+  Simulator sim(model);
+  ASSERT_TRUE(sim.termSplit());
+  EXPECT_EQ(sim.threads(), 2);
+  auto load = std::make_unique<ThrowingLoad>(15 * 31 + 15, 3 * Simulator::kBalanceSteps / 2);
+  const ThrowingLoad* throwing = load.get();
+  sim.addTerm(std::move(load));
+  State state;
+  sim.reset(state);
+  for (long long k = 0; k < Simulator::kBalanceSteps + 10; ++k) ASSERT_TRUE(sim.step(state)) << state.pause.reason;
+  // After the first measured assignment (step kBalanceSteps): one of the two costliest terms
+  // (membrane, stiffness damping) on each thread.
+  const std::vector<TermProfile> profile = sim.profile();
+  int second = 0;
+  for (const TermProfile& p : profile) second += p.second_thread ? 1 : 0;
+  EXPECT_GE(second, 1);
+  EXPECT_LT(second, sim.numTerms());
+  bool membrane_second = false, damping_second = false;
+  for (const TermProfile& p : profile) {
+    if (p.name == "membrane") membrane_second = p.second_thread;
+    if (p.name == "damping") damping_second = p.second_thread;
+  }
+  EXPECT_NE(membrane_second, damping_second);
+  const bool load_second = [&] {
+    for (const TermProfile& p : profile)
+      if (p.name == "throwing_load") return p.second_thread;
+    return false;
+  }();
+  EXPECT_EQ(load_second, throwing->thread() != std::this_thread::get_id());
+  // The error: a pause with the term's message, the positions of the last step kept.
+  bool paused = false;
+  for (long long k = 0; k < Simulator::kBalanceSteps && !paused; ++k) paused = !sim.step(state);
+  ASSERT_TRUE(paused);
+  EXPECT_TRUE(state.pause.paused);
+  EXPECT_NE(state.pause.reason.find("throwing_load refused the configuration"), std::string::npos) << state.pause.reason;
+  EXPECT_EQ(state.steps, 3 * Simulator::kBalanceSteps / 2);
+  EXPECT_TRUE(state.node_position.allFinite());
+  EXPECT_FALSE(sim.step(state));  // stays paused
+}
+
+// A term that computes after another must be registered after it.
+TEST(Simulator, TermSplitRefusesATermOrderedBeforeTheOneItReads) {
+  Scenario s = filmScenario();
+  s.integrator.threads = 2;
+  auto model = std::make_shared<const Model>(buildModel(s, prestretchedSheet(s, 30, 1.01)));
+  Simulator sim(model);
+  PointLoad unregistered(0, Vec3::Zero());
+  sim.addTerm(std::make_unique<After>(&unregistered));
+  State state;
+  sim.reset(state);
+  EXPECT_THROW(sim.step(state), Error);
 }
 
 TEST(Simulator, CablesAreTensionOnly) {

@@ -47,6 +47,17 @@ class ForceTerm {
   /// last compute() [J], the work the driving mechanism did on the structure since the previous
   /// compute (0 on the first). The Simulator books it as external work. Default: 0.
   virtual double drivenWork() const { return 0.0; }
+  /// The term whose last compute() this term's compute() reads (e.g. contact damping reads the
+  /// contact's active pairs), or nullptr. compute() may otherwise read only the state, what
+  /// prepare() of the terms wrote and its own members: the Simulator may run the terms' compute()
+  /// on two threads side by side, with a term after the one it names on the same thread.
+  virtual const ForceTerm* computesAfter() const { return nullptr; }
+  /// True if prepare() and compute() read of the state only positions, velocities, time and the
+  /// step count (and the computesAfter() term), and write nothing another term reads: the
+  /// Simulator may then run them beside the other terms' prepare() (the gas step) and compute().
+  /// Default false: such a term runs after every prepare() (as the hinges, which read the
+  /// compartment pressures the gas step wrote).
+  virtual bool standalone() const { return false; }
   /// After positions were updated to x(t+dt) (e.g. volumes for the next gas step). Default: nothing.
   virtual void finish(StepContext& /*ctx*/) {}
   /// True if filterUpdate() may change the update (the Simulator then keeps a copy to book it).

@@ -1,6 +1,7 @@
 #pragma once
 /// @file parallel.hpp
-/// OpenMP regions entered only when they can pay.
+/// Loops shared by threads only when it pays: OpenMP teams for large models, and one persistent
+/// helper thread (HelperThread) for the models of a few thousand triangles.
 ///
 /// libgomp ends every parallel region with a futex wake, a system call, even an `if (false)`
 /// region run by one thread. Measured on this 2-core VM: 1.17 us per empty region of 64
@@ -11,14 +12,162 @@
 /// (omp_get_max_threads() > 1); otherwise it runs inline. A region body's orphaned `omp for`
 /// then runs on this thread alone (omp_get_thread_num() is 0) and costs no system call.
 /// The arithmetic is the same either way, and with one thread the iteration order is too.
+///
+/// The Simulator's term split (simulator.hpp) runs whole terms on a HelperThread beside the
+/// caller, and lends it to the step's range loops (parallelRanges()) through HelperScope: one
+/// hand-off of a few hundred nanoseconds instead of a region's fork and join.
 
 #include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 namespace inflatable_deployment {
 namespace core {
 
+/// Set on a thread that must run every loop itself: the two threads of the Simulator's term split
+/// (HelperThread below), which each run whole terms side by side.
+inline thread_local bool t_inline_only = false;
+
+/// While alive, this thread's loops run inline (no OpenMP team is forked from it).
+class InlineOnly {
+ public:
+  InlineOnly() : saved_(t_inline_only) { t_inline_only = true; }
+  ~InlineOnly() { t_inline_only = saved_; }
+  InlineOnly(const InlineOnly&) = delete;
+  InlineOnly& operator=(const InlineOnly&) = delete;
+
+ private:
+  bool saved_;
+};
+
+/// One persistent thread that runs a job beside the caller.
+///
+/// Why not an OpenMP region: the antenna's step is about 250 us; libgomp's passive waits (which
+/// deploy_sim and the node set, for shared machines) wake a sleeping worker with a futex on every
+/// region, and its active waits spin without bound. This thread spins for a bounded time after
+/// each job (kSpinSeconds, longer than the serial rest of a step), then sleeps on a condition
+/// variable: consecutive steps pay no system call, an idle or paused run costs no CPU. It runs
+/// with InlineOnly set: the loops of its jobs stay on it.
+class HelperThread {
+ public:
+  /// Spin this long for the next job before sleeping [s].
+  static constexpr double kSpinSeconds = 2e-3;
+
+  HelperThread() : thread_([this] { loop(); }) {}
+  ~HelperThread() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_.store(true);
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  HelperThread(const HelperThread&) = delete;
+  HelperThread& operator=(const HelperThread&) = delete;
+
+  /// Runs job(arg) on this thread's helper while the caller runs mine() (both with InlineOnly);
+  /// returns when both are done. An exception of either is rethrown after both finished (the
+  /// caller's first). No allocation.
+  template <typename Mine>
+  void runBeside(void (*job)(void*), void* arg, Mine&& mine) {
+    job_ = job;
+    arg_ = arg;
+    error_ = nullptr;
+    const std::uint64_t ticket = posted_.fetch_add(1) + 1;  // seq_cst: pairs with the helper's sleeping_
+    if (sleeping_.load()) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      wake_.notify_one();
+    }
+    std::exception_ptr own;
+    {
+      InlineOnly inline_only;
+      try {
+        mine();
+      } catch (...) {
+        own = std::current_exception();
+      }
+    }
+    // The helper's share is short: spin, then yield, so that a helper descheduled on a loaded
+    // machine gets the core.
+    for (int spins = 0; done_.load(std::memory_order_acquire) != ticket; ++spins) {
+      if (spins < 4096) {
+        relax();
+      } else {
+        std::this_thread::yield();
+      }
+    }
+    if (own) std::rethrow_exception(own);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  static void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+
+  void loop() {
+    InlineOnly inline_only;
+    std::uint64_t seen = 0;
+    for (;;) {
+      const auto start = std::chrono::steady_clock::now();
+      for (int spins = 1; posted_.load() == seen && !stop_.load(); ++spins) {
+        relax();
+        if (spins % 256 != 0) continue;
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < kSpinSeconds) continue;
+        std::unique_lock<std::mutex> lock(mutex_);
+        sleeping_.store(true);  // seq_cst: the poster sees it, or this sees its ticket
+        wake_.wait(lock, [&] { return posted_.load() != seen || stop_.load(); });
+        sleeping_.store(false);
+      }
+      if (stop_.load()) return;
+      seen = posted_.load();
+      try {
+        job_(arg_);
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      done_.store(seen, std::memory_order_release);
+    }
+  }
+
+  std::atomic<std::uint64_t> posted_{0};
+  std::atomic<std::uint64_t> done_{0};
+  std::atomic<bool> sleeping_{false};
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  void (*job_)(void*) = nullptr;
+  void* arg_ = nullptr;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts after every member above is constructed
+};
+
+/// The helper this thread's range loops may use (set by HelperScope), or nullptr.
+inline thread_local HelperThread* t_helper = nullptr;
+
+/// While alive, this thread's parallelRanges() may share their work with `helper` (nullptr: none).
+class HelperScope {
+ public:
+  explicit HelperScope(HelperThread* helper) : saved_(t_helper) { t_helper = helper; }
+  ~HelperScope() { t_helper = saved_; }
+  HelperScope(const HelperScope&) = delete;
+  HelperScope& operator=(const HelperScope&) = delete;
+
+ private:
+  HelperThread* saved_;
+};
+
 /// True when a region over work that is `worth` threads should fork a team.
-inline bool forkThreads(bool worth) { return worth && omp_get_max_threads() > 1; }
+inline bool forkThreads(bool worth) { return worth && !t_inline_only && omp_get_max_threads() > 1; }
 
 /// for (i = 0; i < n; ++i) body(i), statically scheduled over the team when forkThreads(worth).
 template <typename Body>
@@ -42,6 +191,68 @@ long long parallelCount(int n, bool worth, Count&& count) {
     for (int i = 0; i < n; ++i) total += count(i);
   }
   return total;
+}
+
+/// The most parts parallelRanges() splits into on this thread (size per-part scratch with it).
+inline int maxRangeParts() {
+  const int team = omp_get_max_threads();
+  return t_helper && !t_inline_only ? std::max(2, team) : std::max(1, team);
+}
+
+/// body(begin, end, part) over parts covering [0, n) in order, contiguous, parts numbered in
+/// order (part < maxRangeParts()): two parts on this thread and its helper (HelperScope) when
+/// `worth_helper`, else one part per thread of an OpenMP team when forkThreads(worth_team), else
+/// one part. Work merged in part order is in iteration order, for any split. `helper_split`
+/// (0 < it < n) is where the helper's part begins (to balance uneven iterations; default: the
+/// middle).
+template <typename Body>
+void parallelRanges(int n, bool worth_team, bool worth_helper, Body&& body, int helper_split = -1) {
+  if (n <= 0) return;
+  if (t_helper && !t_inline_only && worth_helper && n > 1) {
+    struct Job {
+      Body* body;
+      int begin, end;
+      static void run(void* p) {
+        Job* job = static_cast<Job*>(p);
+        (*job->body)(job->begin, job->end, 1);
+      }
+    };
+    const int mid = helper_split > 0 && helper_split < n ? helper_split : n - n / 2;
+    Job job{&body, mid, n};
+    t_helper->runBeside(&Job::run, &job, [&] { body(0, mid, 0); });
+    return;
+  }
+  if (forkThreads(worth_team)) {
+#pragma omp parallel
+    {
+      const int parts = omp_get_num_threads(), part = omp_get_thread_num();
+      const int q = n / parts, r = n % parts;
+      const int begin = part * q + std::min(part, r);
+      body(begin, begin + q + (part < r ? 1 : 0), part);
+    }
+    return;
+  }
+  body(0, n, 0);
+}
+
+/// The i in [1, n - 1] where the prefix sums begin[0..n] (ascending, begin[0] = 0) first reach
+/// half their total: a helper_split that gives both parts about the same number of entries
+/// (the middle if there are none; n if n < 2).
+template <typename Index>
+int splitByEntries(const Index* begin, int n) {
+  if (n < 2) return n;
+  if (!(begin[n] > 0)) return n - n / 2;  // no entries: the middle
+  const Index half = begin[n] / 2;
+  int lo = 1, hi = n - 1;  // the smallest i with begin[i] >= half, within [1, n - 1]
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (begin[mid] >= half) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return lo;
 }
 
 /// region() run by a team when forkThreads(worth), else by this thread alone.

@@ -77,6 +77,9 @@ class DeploymentSession {
 
   /// Wall time spent in each force term and in the update so far.
   std::vector<TermProfile> profile() const;
+  /// Threads of the step (Simulator::threads()) and whether its terms are split over two.
+  int threads() const;
+  bool termSplit() const;
 
  private:
   struct Impl;

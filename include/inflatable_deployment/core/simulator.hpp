@@ -29,7 +29,14 @@
 /// above energy_blowup_factor x (|initial| + |work| + 1 J), pauses the run (state.pause) and
 /// keeps the last finite configuration. No allocation inside an explicit step() (except the pause
 /// message); a backward-Euler step allocates in the sparse LU's factorisation (Eigen).
-/// OpenMP threads: IntegratorParams::threads (0 = automatic, one per 20,000 triangles), set at each step; results are
+/// Threads: IntegratorParams::threads (0 = automatic: 2 above 256 triangles, one per 20,000
+/// triangles beyond 40,000, at most all cores). Below 40,000 triangles a second thread takes
+/// whole terms (the term split): compute() of the terms runs on two threads, each term on one,
+/// assigned by their measured cost every kBalanceSteps steps (a term that reads another's last
+/// compute(), ForceTerm::computesAfter(), runs after it on the same thread), and every loop
+/// runs on the thread that reached it; the rest of the step stays on the caller's thread. So
+/// the arithmetic is the one-thread step's, bit for bit. From 40,000 triangles the loops of the
+/// step are shared by an OpenMP team of that many threads instead; results are then
 /// bit-identical for a given thread count (the built-in terms: for any thread count).
 ///
 /// Sources: simulator.cpp (terms, the explicit step, the books both steps share) and
@@ -71,11 +78,14 @@
 namespace inflatable_deployment {
 namespace core {
 
+class HelperThread;
+
 /// Accumulated wall time of one term (prepare + compute + finish) or of the update.
 struct TermProfile {
   std::string name;
   double seconds = 0.0;     ///< [s]
   long long calls = 0;      ///< steps
+  bool second_thread = false;  ///< the term split runs it on its second thread (the last assignment)
 };
 
 class Simulator {
@@ -83,6 +93,9 @@ class Simulator {
   /// Chooses dt (integrator.hpp); throws NumericalError if the requested step is above the
   /// stable limit and substep_if_unstable is off, ConfigError on bad integrator params.
   explicit Simulator(std::shared_ptr<const Model> model);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
 
   /// Adds a force term (see the ordering rule above); call before reset()/step().
   void addTerm(std::unique_ptr<ForceTerm> term);
@@ -101,7 +114,13 @@ class Simulator {
   const Model& model() const { return *model_; }
   const StableStepEstimate& stableStep() const { return stable_; }
   const TimeStepChoice& timeStep() const { return choice_; }
+  /// Threads of the step (see above): 1, or 2 or more.
   int threads() const { return threads_; }
+  /// True if the terms' compute() runs on two threads (the term split; threads() >= 2 below
+  /// 40,000 triangles).
+  bool termSplit() const { return worker_ != nullptr; }
+  /// Steps between the term split's assignments.
+  static constexpr long long kBalanceSteps = 1000;
   /// The backward-Euler step h [s] (scheme "implicit" or "auto"; 0 for "explicit").
   double implicitTimeStep() const { return implicit_step_s_; }
   /// Holds the run explicit whatever the scheme (the session's initial relaxation).
@@ -131,6 +150,8 @@ class Simulator {
     int implicit = -1;       ///< implements implicitForce(): -1 not yet known, 0 no, 1 yes
     bool stiffness = false;  ///< implements implicitStiffness() (not differenced)
     double energy_start = 0.0;  ///< compute()'s potential at x(t) of a backward-Euler step [J]
+    double window_seconds = 0.0;  ///< prepare() + compute() time since the term split's last assignment [s]
+    bool on_worker = false;       ///< the term split runs this term's compute() on the worker
   };
 
   enum class Scheme { Explicit, Implicit, Auto };
@@ -143,6 +164,14 @@ class Simulator {
   void setMode(State& state, bool implicit);
   /// prepare() and compute() of every term at x(t), each into its slot (profiled).
   void computeTerms(StepContext& ctx);
+  /// prepare() of one slot (profiled).
+  void prepareSlot(Slot& slot, StepContext& ctx);
+  /// compute() of one slot into its buffer (profiled).
+  void computeSlot(Slot& slot, StepContext& ctx);
+  /// The term split's assignment: the groups (a term with those that compute after it) that are
+  /// standalone, by their prepare() + compute() time since the last assignment, longest first,
+  /// each to the less loaded thread; the others stay on the caller.
+  void balanceTerms();
   /// The pause diagnostic for the first slot with a non-finite force or energy ("" if none).
   std::string nonFiniteTermReason(double t) const;
   /// energy.balance_relative_error from the other fields (the balance of state.hpp).
@@ -162,6 +191,14 @@ class Simulator {
   StableStepEstimate stable_;
   TimeStepChoice choice_;
   int threads_ = 1;
+  int loop_threads_ = 1;                ///< OpenMP threads of the loops (1 with the term split)
+  std::unique_ptr<HelperThread> worker_;  ///< the term split's second thread (null without)
+  StepContext* split_ctx_ = nullptr;    ///< the context of the computeTerms() in progress
+  long long split_calls_ = 0;           ///< computeTerms() calls with the split
+  std::vector<int> balance_group_;      ///< balanceTerms()' scratch: each slot's group (its first slot)
+  std::vector<double> balance_load_;    ///< ... each group's prepare() + compute() time [s]
+  std::vector<char> balance_movable_;   ///< ... whether the group may run on the worker (standalone)
+  std::vector<int> balance_order_;      ///< ... the groups, longest first
   std::vector<Slot> slots_;
   Forces force_total_;                  ///< [N] 3 x num_nodes
   Positions x_next_;                    ///< x(t+dt) [m] 3 x num_nodes

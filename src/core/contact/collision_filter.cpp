@@ -99,16 +99,20 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
     moved_triangle_[static_cast<std::size_t>(t)] =
         std::max({moved_[static_cast<std::size_t>(i)], moved_[static_cast<std::size_t>(j)], moved_[static_cast<std::size_t>(k)]});
   }
-  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  if (scratch_.size() < threads) {
-    scratch_.resize(threads);
+  const std::size_t parts = static_cast<std::size_t>(maxRangeParts());
+  if (scratch_.size() < parts) {
+    scratch_.resize(parts);
     ++growths_;
   }
   for (ThreadScratch& s : scratch_) s.collisions.clear();
-  // One contiguous node range per thread: the lists concatenated in thread order are in node
-  // order, for any thread count.
-  parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
-    ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+  // One contiguous node range per part: the lists concatenated in part order are in node
+  // order, for any split. Not shared with the step's helper thread (parallel.hpp): over the
+  // antenna's first 0.5 s the filter took 3.88 s with the detection split at the near list's
+  // middle entry against 3.45 s on the caller alone (the list's rebuilds shared in both). Most
+  // pairs fail the gap test in a few nanoseconds, and the helper first had to fetch the node
+  // and triangle arrays this thread had just written.
+  parallelRanges(num_nodes_, num_nodes_ >= kParallelThreshold, false, [&](int begin, int end, int part) {
+    ThreadScratch& s = scratch_[static_cast<std::size_t>(part)];
     // The per-entry arrays in the body's own locals: captured by reference, they were reloaded
     // through the closure at every entry (push_back might have changed them, for the compiler).
     const char* const kind = list.nearKindData();
@@ -116,8 +120,7 @@ void CollisionFilter::detect(const Positions& x, const Positions& xn, ProximityL
     const double* const gap = list.nearReferenceGapData();
     const double* const moved = moved_.data();
     const double* const moved_triangle = moved_triangle_.data();
-#pragma omp for schedule(static)
-    for (int a = 0; a < num_nodes_; ++a) {
+    for (int a = begin; a < end; ++a) {
       const double moved_a = moved[a];
       // The near list: every pair of the list that can touch during the step, in the list's
       // order (proximity_list.hpp).

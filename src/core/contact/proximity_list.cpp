@@ -17,6 +17,9 @@ namespace contact {
 namespace {
 /// Loops over fewer nodes than this run on one thread (as in contact_term.cpp).
 constexpr int kParallelThreshold = 4096;
+/// List entries (or nodes of a rebuild's hash queries) from which a loop shares its range with
+/// the step's helper thread (parallel.hpp: a hand-off costs well under a microsecond).
+constexpr int kHelperThreshold = 1024;
 /// Growth of the reference boxes, in skins (see proximity_list.hpp: 1.3 s is needed).
 constexpr double kBoxGrowthSkins = 1.5;
 
@@ -199,21 +202,22 @@ void ProximityList::rebuild(const Positions& x, double skin) {
   }
   hash_.build(box_lower_, box_upper_, num_triangles);
 
-  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  if (scratch_.size() < threads) {
-    scratch_.resize(threads);
+  const std::size_t parts = static_cast<std::size_t>(maxRangeParts());
+  if (scratch_.size() < parts) {
+    scratch_.resize(parts);
     ++growths_;
   }
   for (ThreadScratch& s : scratch_) {
     s.node.clear();
     s.triangle.clear();
   }
-  // One contiguous node range per thread: concatenated in thread order, the lists are in node
-  // order (and the hash gives each cell's boxes in increasing order), for any thread count.
-  parallelRegion(num_nodes_ >= kParallelThreshold, [&] {
-    ThreadScratch& s = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
-    for (int a = 0; a < num_nodes_; ++a) {
+  // One contiguous node range per part: concatenated in part order, the lists are in node
+  // order (and the hash gives each cell's boxes in increasing order), for any split. The split
+  // with the helper: where the last list had half its entries.
+  const int split = splitByEntries(begin_.data(), num_nodes_);
+  parallelRanges(num_nodes_, num_nodes_ >= kParallelThreshold, num_nodes_ >= kHelperThreshold / 4, [&](int first, int last, int part) {
+    ThreadScratch& s = scratch_[static_cast<std::size_t>(part)];
+    for (int a = first; a < last; ++a) {
       const Vec3 x_a = x.col(a);
       hash_.forEachBoxAt(x_a, [&](int t) {
         const int i = triangles_(0, t), j = triangles_(1, t), k = triangles_(2, t);
@@ -224,7 +228,7 @@ void ProximityList::rebuild(const Positions& x, double skin) {
         s.triangle.push_back(t);
       });
     }
-  });
+  }, split);
   std::size_t total = 0;
   for (const ThreadScratch& s : scratch_) total += s.node.size();
   if (triangle_.size() < total) {
@@ -298,31 +302,38 @@ void ProximityList::rebuildNear(const Positions& x, double skin) {
   }
   // Which entries are near, per node in parallel; then the counts, their prefix sum and the
   // compaction in entry order.
-  parallelFor(num_nodes_, num_nodes_ >= kParallelThreshold, [&](int a) {
-    const Vec3 x_a = x.col(a);
-    int count = 0;
-    for (int e = begin(a); e < end(a); ++e) {
-      const int t = triangle_[static_cast<std::size_t>(e)];
-      const bool inside = !(std::abs(near_plane_.col(t).head<3>().dot(x_a) - near_plane_(3, t)) >= plane_reach) &&
-                          !outsideBox(x_a, box_lower_.col(t), box_upper_.col(t));
-      near_flag_[static_cast<std::size_t>(e)] = inside ? 1 : 0;
-      count += inside ? 1 : 0;
+  // (Node ranges split with the helper where the list has half its entries.)
+  const bool share = static_cast<int>(total) >= kHelperThreshold;
+  const int split = splitByEntries(begin_.data(), num_nodes_);
+  parallelRanges(num_nodes_, num_nodes_ >= kParallelThreshold, share, [&](int first, int last, int) {
+    for (int a = first; a < last; ++a) {
+      const Vec3 x_a = x.col(a);
+      int count = 0;
+      for (int e = begin(a); e < end(a); ++e) {
+        const int t = triangle_[static_cast<std::size_t>(e)];
+        const bool inside = !(std::abs(near_plane_.col(t).head<3>().dot(x_a) - near_plane_(3, t)) >= plane_reach) &&
+                            !outsideBox(x_a, box_lower_.col(t), box_upper_.col(t));
+        near_flag_[static_cast<std::size_t>(e)] = inside ? 1 : 0;
+        count += inside ? 1 : 0;
+      }
+      near_begin_[static_cast<std::size_t>(a) + 1] = count;
     }
-    near_begin_[static_cast<std::size_t>(a) + 1] = count;
-  });
+  }, split);
   near_begin_[0] = 0;
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_nodes_); ++n) near_begin_[n + 1] += near_begin_[n];
-  parallelFor(num_nodes_, num_nodes_ >= kParallelThreshold, [&](int a) {
-    std::size_t slot = static_cast<std::size_t>(near_begin_[static_cast<std::size_t>(a)]);
-    for (int e = begin(a); e < end(a); ++e) {
-      const std::size_t q = static_cast<std::size_t>(e);
-      if (!near_flag_[q]) continue;
-      near_triangle_[slot] = triangle_[q];
-      near_gap_[slot] = gap_[q];
-      near_kind_[slot] = kind_[q];
-      ++slot;
+  parallelRanges(num_nodes_, num_nodes_ >= kParallelThreshold, share, [&](int first, int last, int) {
+    for (int a = first; a < last; ++a) {
+      std::size_t slot = static_cast<std::size_t>(near_begin_[static_cast<std::size_t>(a)]);
+      for (int e = begin(a); e < end(a); ++e) {
+        const std::size_t q = static_cast<std::size_t>(e);
+        if (!near_flag_[q]) continue;
+        near_triangle_[slot] = triangle_[q];
+        near_gap_[slot] = gap_[q];
+        near_kind_[slot] = kind_[q];
+        ++slot;
+      }
     }
-  });
+  }, split);
   // Its entries by triangle.
   growths_ += groupByTriangle(near_triangle_, static_cast<std::size_t>(nearSize()), num_triangles, near_triangle_begin_,
                               near_triangle_entry_);

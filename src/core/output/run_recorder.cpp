@@ -255,6 +255,8 @@ void RunRecorder::writeSummary(const State& state, const RunInfo& info) {
   j << "  \"finished\": " << (info.finished ? "true" : "false") << ",\n";
   j << "  \"simulated_time_s\": " << jsonNumber(state.time_s) << ",\n";
   j << "  \"wall_time_s\": " << jsonNumber(info.wall_time_s) << ",\n";
+  j << "  \"threads\": " << info.threads << ",\n";
+  j << "  \"term_split\": " << (info.term_split ? "true" : "false") << ",\n";
   j << "  \"real_time_factor\": " << jsonNumber(info.wall_time_s > 0 ? state.time_s / info.wall_time_s : 0.0) << ",\n";
   j << "  \"steps\": " << state.steps << ",\n";
   j << "  \"time_step_s\": " << jsonNumber(state.time_step_s) << ",\n";

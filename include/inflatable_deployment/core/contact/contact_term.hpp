@@ -113,6 +113,8 @@ class ContactTerm : public ForceTerm {
   ContactTerm(const Model& model, const ContactModel& parameters);
 
   const char* name() const override { return "contact"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   /// Adds the penalty forces [N] of ctx.state.node_position into `force`, writes
   /// ctx.state.contact, returns the contact potential [J].
@@ -220,7 +222,11 @@ class ContactDampingTerm : public ForceTerm {
  public:
   explicit ContactDampingTerm(const ContactTerm& contact) : contact_(contact) {}
   const char* name() const override { return "contact_damping"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Dissipative; }
+  /// Reads the contact's active pairs of this step.
+  const ForceTerm* computesAfter() const override { return &contact_; }
   double compute(StepContext& ctx, Forces& force) override;
   /// The same on bare arrays: velocities 3 x num_nodes [m/s]; force added to [N].
   void evaluate(const Velocities& velocities, Forces& force) const;

@@ -54,6 +54,8 @@ class BarClosingWork {
 class CableTerm : public ForceTerm {
  public:
   const char* name() const override { return "cable"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   /// Current rest lengths with take-up [m] (empty until the first compute()).
@@ -85,6 +87,8 @@ class CableTerm : public ForceTerm {
 class RestraintTerm : public ForceTerm {
  public:
   const char* name() const override { return "restraint"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   double drivenWork() const override { return driven_; }

@@ -30,6 +30,8 @@ class StiffnessDampingTerm : public ForceTerm {
  public:
   explicit StiffnessDampingTerm(const Model& model);
   const char* name() const override { return "damping"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Dissipative; }
   double compute(StepContext& ctx, Forces& force) override;
   bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;

@@ -16,6 +16,8 @@ class GravityTerm : public ForceTerm {
  public:
   explicit GravityTerm(const Model& model) { sum_.reserve(model.numNodes()); }
   const char* name() const override { return "gravity"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
 

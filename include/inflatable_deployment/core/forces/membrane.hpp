@@ -32,6 +32,8 @@ class MembraneTerm : public ForceTerm {
  public:
   explicit MembraneTerm(const Model& model);
   const char* name() const override { return "membrane"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   bool implicitForce(const StepContext& ctx, const Positions& x, const Velocities& v, Forces& force, double& energy) override;

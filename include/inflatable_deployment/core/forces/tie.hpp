@@ -13,6 +13,8 @@ namespace core {
 class TieTerm : public ForceTerm {
  public:
   const char* name() const override { return "tie"; }
+  /// Reads of the state only positions, velocities, time and steps; writes none another term reads.
+  bool standalone() const override { return true; }
   ForceKind kind() const override { return ForceKind::Conservative; }
   double compute(StepContext& ctx, Forces& force) override;
   double drivenWork() const override { return closing_.lastWork(); }

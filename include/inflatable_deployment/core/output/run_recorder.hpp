@@ -34,6 +34,8 @@ struct RunInfo {
   bool finished = false;        ///< reached the end (else interrupted or in progress)
   std::string status = "running";  ///< running | finished | interrupted | paused: <reason>
   std::vector<TermProfile> profile;
+  int threads = 1;              ///< threads of the step (DeploymentSession::threads())
+  bool term_split = false;      ///< its terms split over two threads (DeploymentSession::termSplit())
 };
 
 class RunRecorder {
