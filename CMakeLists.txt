@@ -38,6 +38,11 @@ target_include_directories(inflatable_deployment_core PUBLIC ${PROJECT_SOURCE_DI
 target_include_directories(inflatable_deployment_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${YAML_CPP_INCLUDE_DIR})
 target_compile_options(inflatable_deployment_core PRIVATE ${IDP_WARNINGS})
 target_link_libraries(inflatable_deployment_core PUBLIC ${YAML_CPP_LIBRARIES} OpenMP::OpenMP_CXX Threads::Threads)
+# Eigen's own OpenMP (its matrix products split over omp_get_max_threads() threads) made the
+# folded geometry depend on the thread count at build time (the fold solves' products: 1e-8 m,
+# and so the whole chaotic trajectory after it): off, for results that are the same on any
+# machine and thread count. Public, so that every target instantiates Eigen the same way.
+target_compile_definitions(inflatable_deployment_core PUBLIC EIGEN_DONT_PARALLELIZE)
 
 # ---------------------------------------------------------------------------------------------
 # ROS layer: converts core state to messages and messages to commands.

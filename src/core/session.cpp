@@ -199,6 +199,7 @@ unsigned long long DeploymentSession::valveRequestsRejected() const { return imp
 std::vector<TermProfile> DeploymentSession::profile() const { return impl_->simulator->profile(); }
 int DeploymentSession::threads() const { return impl_->simulator->threads(); }
 bool DeploymentSession::termSplit() const { return impl_->simulator->termSplit(); }
+long long DeploymentSession::termSplitSwitches() const { return impl_->simulator->termSplitSwitches(); }
 
 }  // namespace core
 }  // namespace inflatable_deployment

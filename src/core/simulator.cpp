@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include "inflatable_deployment/core/errors.hpp"
@@ -60,6 +61,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   if (threads_ >= 2 && triangles < 2 * kTrianglesPerThread) {
     loop_threads_ = 1;
     worker_ = std::make_unique<HelperThread>();
+    split_on_ = true;
   } else {
     loop_threads_ = threads_;
   }
@@ -114,7 +116,23 @@ void Simulator::addSlot(std::unique_ptr<ForceTerm> term) {
   slot.term = std::move(term);
   // stable insertion by rank
   auto it = std::upper_bound(slots_.begin(), slots_.end(), slot.rank, [](int r, const Slot& s) { return r < s.rank; });
+  const ForceTerm* before = slot.term->computesAfter();
+  if (before) {
+    // The term it reads must run before it: registered already, and ordered before it (an
+    // insertion never reorders the slots already there).
+    const auto b = std::find_if(slots_.begin(), it, [&](const Slot& s) { return s.term.get() == before; });
+    if (b == it) {
+      throw Error(std::string("Simulator::addTerm: term '") + slot.term->name() +
+                  "' computes after a term that is not registered before it in the step's order");
+    }
+  }
   slots_.insert(it, std::move(slot));
+  // The term split's scratch, sized here so that no step allocates it.
+  balance_group_.resize(slots_.size());
+  balance_load_.resize(slots_.size());
+  balance_movable_.resize(slots_.size());
+  balance_order_.reserve(slots_.size());
+  worker_groups_.reserve(slots_.size());
 }
 
 ForceTerm* Simulator::findTerm(const std::string& name) {
@@ -231,7 +249,8 @@ bool Simulator::step(State& state) {
     throw Error("Simulator::step: state not sized for this model (call reset())");
   }
   omp_set_num_threads(loop_threads_);
-  HelperScope helper(worker_.get());  // the term split's thread also takes the step's range loops
+  if (worker_) updateSplit();
+  HelperScope helper(split_active_ ? worker_.get() : nullptr);  // the split's thread also takes the step's range loops
   try {
     chooseMode(state);
     if (implicit_mode_) {
@@ -469,33 +488,87 @@ bool Simulator::advance(State& state, double dt) {
 }
 
 void Simulator::computeTerms(StepContext& ctx) {
-  // Prepare (gas first), then every term into its own buffer. With the term split, the worker
-  // runs its terms (all standalone()) from the start, beside the caller's prepare() and compute().
-  if (!worker_) {
+  // Prepare (gas first), then every term into its own buffer. With the term split, the groups
+  // assigned to the worker (all standalone()) are jobs from the start of the step, beside the
+  // caller's prepare() and compute() of the others; the caller takes those left when it is done.
+  if (!split_active_) {
     for (Slot& slot : slots_) prepareSlot(slot, ctx);
     for (Slot& slot : slots_) computeSlot(slot, ctx);
     return;
   }
-  if (split_calls_++ % kBalanceSteps == 0) balanceTerms();
   split_ctx_ = &ctx;
-  const auto worker_share = [](void* self) {
+  split_error_slot_ = slots_.size();
+  split_error_ = nullptr;
+  const auto group_job = [](void* self, int job) {
     Simulator& sim = *static_cast<Simulator*>(self);
-    for (Slot& slot : sim.slots_) {
-      if (slot.on_worker) sim.prepareSlot(slot, *sim.split_ctx_);
+    const int group = sim.worker_groups_[static_cast<std::size_t>(job)];
+    for (std::size_t s = 0; s < sim.slots_.size(); ++s) {
+      if (sim.balance_group_[s] == group) sim.runSlot(s, true, *sim.split_ctx_);
     }
-    for (Slot& slot : sim.slots_) {
-      if (slot.on_worker) sim.computeSlot(slot, *sim.split_ctx_);
+    for (std::size_t s = 0; s < sim.slots_.size(); ++s) {
+      if (sim.balance_group_[s] == group) sim.runSlot(s, false, *sim.split_ctx_);
     }
   };
-  worker_->runBeside(worker_share, this, [&] {
-    for (Slot& slot : slots_) {
-      if (!slot.on_worker) prepareSlot(slot, ctx);
+  worker_->runBeside(group_job, this, static_cast<int>(worker_groups_.size()), [&] {
+    for (std::size_t s = 0; s < slots_.size(); ++s) {
+      if (!slots_[s].on_worker) runSlot(s, true, ctx);
     }
-    for (Slot& slot : slots_) {
-      if (!slot.on_worker) computeSlot(slot, ctx);
+    for (std::size_t s = 0; s < slots_.size(); ++s) {
+      if (!slots_[s].on_worker) runSlot(s, false, ctx);
     }
   });
   split_ctx_ = nullptr;
+  // As on one thread, the failure of the first term in slot order (the terms after it may have
+  // run here, on the other thread).
+  if (split_error_) std::rethrow_exception(split_error_);
+}
+
+void Simulator::updateSplit() {
+  // Every kBalanceSteps steps (a window): the wall time of the window that ended, then the mode of
+  // the next. One window in the other mode now and then (a probe; after kProbeWindows windows,
+  // the interval doubling while the probes confirm the mode, up to 8 x) decides whether the
+  // split pays: it is switched when the probe's window took less than kSwitchRatio x the last
+  // window in the current mode. A loaded machine makes the split slower than one thread (the
+  // helper waits for a core); an idle one, faster (docs/PERFORMANCE.md).
+  constexpr int kProbeWindows = 8;
+  constexpr double kSwitchRatio = 0.97;
+  if (split_steps_++ % kBalanceSteps != 0) return;
+  const auto now = Clock::now();
+  if (split_steps_ > 1) {
+    const double elapsed = std::chrono::duration<double>(now - window_start_).count();
+    if (probing_) {
+      probing_ = false;
+      if (elapsed < kSwitchRatio * last_window_s_) {
+        split_on_ = !split_on_;
+        probe_interval_ = kProbeWindows;
+        ++split_switches_;
+      } else {
+        probe_interval_ = std::min(8 * kProbeWindows, 2 * probe_interval_);
+      }
+    } else {
+      last_window_s_ = elapsed;
+      if (++windows_since_probe_ >= probe_interval_) {
+        probing_ = true;
+        windows_since_probe_ = 0;
+      }
+    }
+  }
+  window_start_ = now;
+  split_active_ = probing_ ? !split_on_ : split_on_;
+  if (split_active_) balanceTerms();
+}
+
+void Simulator::runSlot(std::size_t s, bool prepare, StepContext& ctx) {
+  try {
+    if (prepare) {
+      prepareSlot(slots_[s], ctx);
+    } else {
+      computeSlot(slots_[s], ctx);
+    }
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(split_error_mutex_);
+    if (s < split_error_slot_) split_error_slot_ = s, split_error_ = std::current_exception();
+  }
 }
 
 void Simulator::prepareSlot(Slot& slot, StepContext& ctx) {
@@ -517,30 +590,23 @@ void Simulator::computeSlot(Slot& slot, StepContext& ctx) {
 }
 
 void Simulator::balanceTerms() {
-  // Groups: a term and the terms that compute after it (ForceTerm::computesAfter()), which
-  // follow it in slot order, so each thread runs its slots in slot order. The scratch vectors
-  // are sized once (no allocation in the step after the first).
+  // Groups: a term and the terms that compute after it (ForceTerm::computesAfter(), checked by
+  // addSlot() to follow it in slot order), so each thread runs a group's slots in slot order.
+  // The scratch vectors are sized by addSlot() (no allocation in the step).
   const std::size_t num_slots = slots_.size();
   std::vector<int>& group = balance_group_;
   std::vector<double>& load = balance_load_;
   std::vector<char>& movable = balance_movable_;
   std::vector<int>& order = balance_order_;
-  group.resize(num_slots);
-  load.assign(num_slots, 0.0);
-  movable.assign(num_slots, 1);
+  std::fill(load.begin(), load.end(), 0.0);
+  std::fill(movable.begin(), movable.end(), 1);
   order.clear();
-  order.reserve(num_slots);
   for (std::size_t s = 0; s < num_slots; ++s) {
     group[s] = static_cast<int>(s);
     const ForceTerm* before = slots_[s].term->computesAfter();
-    if (!before) continue;
-    std::size_t b = 0;
-    while (b < s && slots_[b].term.get() != before) ++b;
-    if (b == s) {
-      throw Error(std::string("Simulator: term '") + slots_[s].term->name() +
-                  "' computes after a term that is not registered before it");
+    for (std::size_t b = 0; before && b < s; ++b) {
+      if (slots_[b].term.get() == before) group[s] = group[b];
     }
-    group[s] = group[b];
   }
   // Each group's prepare() + compute() time since the last assignment. Before any measurement
   // (the first assignment): the contact terms, the costliest group on both shipped scenarios,
@@ -570,11 +636,14 @@ void Simulator::balanceTerms() {
     order[j] = g;
   }
   for (std::size_t s = 0; s < num_slots; ++s) slots_[s].on_worker = false;
+  worker_groups_.clear();
   for (int g : order) {
     const bool to_worker = worker < caller;
     (to_worker ? worker : caller) += load[static_cast<std::size_t>(g)];
+    if (!to_worker) continue;
+    worker_groups_.push_back(g);  // the helper's jobs, longest first
     for (std::size_t s = 0; s < num_slots; ++s) {
-      if (group[s] == g) slots_[s].on_worker = to_worker;
+      if (group[s] == g) slots_[s].on_worker = true;
     }
   }
 }

@@ -205,8 +205,12 @@ int run(const Scenario& scenario, const Options& o) {
   if (o.profile) {
     double total = 0.0;
     for (const auto& p : info.profile) total += p.seconds;
-    std::cout << (info.term_split ? "profile (share of both threads' time in the step; * on the second thread):\n"
-                                  : "profile (share of the step):\n");
+    if (info.term_split) {
+      std::cout << "profile (share of both threads' time in the step; * assigned to the second thread; the split switched "
+                << session.termSplitSwitches() << " times by its measurements):\n";
+    } else {
+      std::cout << "profile (share of the step):\n";
+    }
     for (const auto& p : info.profile)
       std::cout << (p.second_thread ? "* " : "  ") << std::left << std::setw(16) << p.name << std::right << std::fixed
                 << std::setprecision(3) << std::setw(9) << p.seconds << " s " << std::setprecision(1) << std::setw(6)

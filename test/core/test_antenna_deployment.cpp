@@ -172,12 +172,24 @@ TEST(AntennaDeployment, FoldedMembersStoreOnlyTheirResidual) {
 // (Refinement 4, 9,578 nodes, over its first 5 ms, relaxed: 0 crossings, 0 fold-overs, 0.17 %;
 // 74 s of wall time, so a documented run, docs/VALIDATION.md, not a unit test.)
 
+// The same start on two threads (the term split, the proximity list's rebuilds shared: 596
+// nodes) gives the one-thread run bit for bit, step by step (about 3,000 steps, three windows of
+// the split's assignment).
 TEST(AntennaDeployment, ContactRichStartWithoutCrossings) {
-  DeploymentSession s(loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml",
-                                       {parseOverride("integrator.threads=1"), parseOverride("integrator.duration_s=0.05")}));
+  const std::string file = std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml";
+  DeploymentSession s(loadScenarioFile(file, {parseOverride("integrator.threads=1"), parseOverride("integrator.duration_s=0.05")}));
+  DeploymentSession split(loadScenarioFile(file, {parseOverride("integrator.threads=2"), parseOverride("integrator.duration_s=0.05")}));
+  ASSERT_TRUE(split.termSplit());
   while (!s.finished() && s.step()) {
     ASSERT_EQ(s.state().contact.crossings, 0) << "t = " << s.state().time_s;
+    ASSERT_TRUE(split.step()) << split.state().pause.reason;
+    ASSERT_TRUE((s.state().node_position.array() == split.state().node_position.array()).all()) << "t = " << s.state().time_s;
   }
+  EXPECT_TRUE(split.finished());
+  EXPECT_EQ(s.state().energy.balance_relative_error, split.state().energy.balance_relative_error);
+  EXPECT_EQ(s.state().contact.total_collisions, split.state().contact.total_collisions);
+  EXPECT_EQ(s.state().contact.list_rebuilds, split.state().contact.list_rebuilds);
+  EXPECT_EQ(s.state().compartment_pressure, split.state().compartment_pressure);
   const State& st = s.state();
   ASSERT_FALSE(st.pause.paused) << st.pause.reason;
   EXPECT_EQ(st.contact.total_crossings, 0);

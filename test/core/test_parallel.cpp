@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -70,59 +71,89 @@ TEST(Parallel, TwoThreadsSameResults) {
 }
 
 
-// The helper runs its job on another thread while the caller runs its own, both done on return;
-// the spin-then-sleep hand-off holds over many calls, with pauses longer than the spin between
-// some (the condition-variable path).
-TEST(Parallel, HelperRunsItsJobBesideTheCaller) {
+// Every job of a call runs once, on the helper or on the caller (whichever claims it first),
+// with InlineOnly; the spin-then-sleep hand-off holds over many calls, with pauses longer than
+// the spin between some (the condition-variable path).
+TEST(Parallel, HelperAndCallerShareTheJobs) {
   HelperThread helper;
-  struct Job {
-    int value = 0;
-    std::thread::id id;
-    bool inline_only = false;
-    static void run(void* p) {
-      Job& job = *static_cast<Job*>(p);
-      ++job.value;
-      job.id = std::this_thread::get_id();
-      job.inline_only = t_inline_only;
+  struct Jobs {
+    std::vector<int> runs = std::vector<int>(16, 0);
+    std::vector<std::thread::id> ids = std::vector<std::thread::id>(16);
+    bool all_inline = true;
+    static void run(void* p, int i) {
+      Jobs& jobs = *static_cast<Jobs*>(p);
+      ++jobs.runs[static_cast<size_t>(i)];
+      jobs.ids[static_cast<size_t>(i)] = std::this_thread::get_id();
+      jobs.all_inline = jobs.all_inline && t_inline_only;
+      volatile double x = 0.0;  // a few microseconds of work each
+      for (int k = 0; k < 2000; ++k) x = x + 1e-3 * k;
     }
-  } job;
-  for (int k = 0; k < 2000; ++k) {
+  } jobs;
+  int helper_ran = 0;
+  for (int call = 0; call < 500; ++call) {
     bool mine_inline = false;
-    helper.runBeside(&Job::run, &job, [&] { mine_inline = t_inline_only; });
-    ASSERT_EQ(job.value, k + 1);
+    helper.runBeside(&Jobs::run, &jobs, 16, [&] { mine_inline = t_inline_only; });
+    for (int i = 0; i < 16; ++i) ASSERT_EQ(jobs.runs[static_cast<size_t>(i)], call + 1) << "job " << i;
+    for (const std::thread::id& id : jobs.ids) helper_ran += id != std::this_thread::get_id() ? 1 : 0;
     EXPECT_TRUE(mine_inline);
-    if (k % 500 == 0) std::this_thread::sleep_for(std::chrono::duration<double>(3 * HelperThread::kSpinSeconds));
+    if (call % 100 == 0) std::this_thread::sleep_for(std::chrono::duration<double>(3 * HelperThread::kSpinSeconds));
   }
-  EXPECT_NE(job.id, std::this_thread::get_id());
-  EXPECT_TRUE(job.inline_only);
+  EXPECT_TRUE(jobs.all_inline);
   EXPECT_FALSE(t_inline_only);  // restored on the caller
+  std::printf("the helper ran %d of %d jobs\n", helper_ran, 500 * 16);
+  EXPECT_GT(helper_ran, 0);  // over 8,000 jobs of microseconds, some certainly (the thread runs)
 }
 
-// An exception of either side is rethrown after both finished; the helper keeps working.
-TEST(Parallel, HelperRethrowsAfterBothFinished) {
-  HelperThread helper;
-  auto thrower = [](void*) { throw std::runtime_error("helper's job failed"); };
-  bool mine_done = false;
-  try {
-    helper.runBeside(thrower, nullptr, [&] { mine_done = true; });
-    ADD_FAILURE() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "helper's job failed");
+// A helper that takes nothing (a descheduled one, for the caller): the caller runs every job
+// itself and returns; nothing waits for the helper.
+TEST(Parallel, CallerRunsTheJobsTheHelperDoesNotTake) {
+  HelperThread idle(false);
+  std::vector<std::thread::id> ids(8);
+  auto record = [](void* p, int i) { (*static_cast<std::vector<std::thread::id>*>(p))[static_cast<size_t>(i)] = std::this_thread::get_id(); };
+  for (int call = 0; call < 100; ++call) {
+    idle.runBeside(record, &ids, 8, [] {});
+    for (const std::thread::id& id : ids) ASSERT_EQ(id, std::this_thread::get_id());
   }
-  EXPECT_TRUE(mine_done);
-  struct Slow {
-    bool done = false;
-    static void run(void* p) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      static_cast<Slow*>(p)->done = true;
+  // parallelRanges through it: both parts on the caller, in order.
+  HelperScope scope(&idle);
+  std::vector<int> order;
+  parallelRanges(10, false, true, [&](int begin, int end, int part) {
+    order.push_back(part);
+    order.push_back(begin);
+    order.push_back(end);
+  });
+  EXPECT_EQ(order, (std::vector<int>{0, 0, 5, 1, 5, 10}));
+}
+
+// An exception is rethrown after every job finished: the caller's own first, else the one of the
+// lowest job index; the helper keeps working.
+TEST(Parallel, HelperRethrowsAfterAllFinished) {
+  for (bool claims : {true, false}) {
+    HelperThread helper(claims);
+    struct Jobs {
+      std::vector<int> done = std::vector<int>(6, 0);
+      static void run(void* p, int i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        static_cast<Jobs*>(p)->done[static_cast<size_t>(i)] = 1;
+        if (i == 4) throw std::runtime_error("job 4 failed");
+        if (i == 2) throw std::runtime_error("job 2 failed");
+      }
+    } jobs;
+    try {
+      helper.runBeside(&Jobs::run, &jobs, 6, [] {});
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "job 2 failed");
     }
-  } slow;
-  EXPECT_THROW(helper.runBeside(&Slow::run, &slow, [] { throw std::logic_error("caller failed"); }), std::logic_error);
-  EXPECT_TRUE(slow.done);  // waited for the helper before rethrowing
-  int value = 0;
-  auto add = [](void* p) { ++*static_cast<int*>(p); };
-  helper.runBeside(add, &value, [] {});
-  EXPECT_EQ(value, 1);
+    EXPECT_EQ(jobs.done, std::vector<int>(6, 1));  // every job ran before the rethrow
+    std::fill(jobs.done.begin(), jobs.done.end(), 0);
+    EXPECT_THROW(helper.runBeside(&Jobs::run, &jobs, 6, [] { throw std::logic_error("caller failed"); }), std::logic_error);
+    EXPECT_EQ(jobs.done, std::vector<int>(6, 1));
+    int value = 0;
+    auto add = [](void* p, int) { ++*static_cast<int*>(p); };
+    helper.runBeside(add, &value, 3, [] {});
+    EXPECT_EQ(value, 3);
+  }
 }
 
 // parallelRanges with a helper: two contiguous parts in order, every iteration once, the split

@@ -32,13 +32,13 @@ TEST(Session, TubeValidationStepsWithFiniteState) {
   for (int n : model.assembly.fixed_nodes) EXPECT_EQ((session.state().node_position.col(n) - start.col(n)).norm(), 0.0);
 }
 
-// The validation tube (480 triangles: two threads, the term split, by the automatic rule) gives
-// the one-thread run bit for bit: every term computes on one thread in the same order, the
+// The validation tube (480 triangles) on two threads, the term split, gives the one-thread run
+// bit for bit: every term computes on one thread in the same order, the
 // proximity list's shared loops merge in node order. 2,500 steps: past two assignments of the
 // split (kBalanceSteps), with contact, the collision filter, the gas and the hinge at work.
 TEST(Session, TermSplitGivesTheOneThreadRunBitForBit) {
   DeploymentSession one(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
-  DeploymentSession split(shipped("tube_validation", {parseOverride("integrator.threads=0")}));
+  DeploymentSession split(shipped("tube_validation", {parseOverride("integrator.threads=2")}));
   EXPECT_FALSE(one.termSplit());
   ASSERT_TRUE(split.termSplit());
   EXPECT_EQ(split.threads(), 2);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 
 #include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/forces/cable.hpp"
@@ -147,7 +146,7 @@ TEST(Simulator, BitIdenticalForOneAndTwoThreads) {
 
 namespace {
 /// A standalone point load (may run on the term split's second thread) that throws
-/// NumericalError from step `throw_at` on, and records the thread it ran on.
+/// NumericalError from step `throw_at` on.
 class ThrowingLoad : public ForceTerm {
  public:
   ThrowingLoad(int node, long long throw_at) : node_(node), throw_at_(throw_at) {}
@@ -155,17 +154,14 @@ class ThrowingLoad : public ForceTerm {
   ForceKind kind() const override { return ForceKind::External; }
   bool standalone() const override { return true; }
   double compute(StepContext& ctx, Forces& force) override {
-    thread_ = std::this_thread::get_id();
     if (ctx.state.steps >= throw_at_) throw NumericalError("throwing_load refused the configuration");
     force.col(node_) += Vec3(0, 0, 1.0);
     return 0.0;
   }
-  std::thread::id thread() const { return thread_; }
 
  private:
   int node_;
   long long throw_at_;
-  std::thread::id thread_;
 };
 
 /// Reads another term's last compute() (computesAfter()).
@@ -183,9 +179,8 @@ class After : public ForceTerm {
 }  // namespace
 
 // With two threads on a model below 40,000 triangles the terms run side by side (the term
-// split): the costliest standalone term on the second thread, the rest on the caller; an
-// exception of a term on the second thread pauses the run with its message, as on one thread,
-// and the last configuration stays finite.
+// split), assigned by their measured cost; an exception of a term assigned to the second thread
+// pauses the run with its message, as on one thread, and the last configuration stays finite.
 TEST(Simulator, TermSplitRunsStandaloneTermsOnTheSecondThreadAndPausesOnTheirErrors) {
   Scenario s = filmScenario();
   s.damping.stiffness_proportional_ratio = 1e-8;
@@ -196,13 +191,14 @@ TEST(Simulator, TermSplitRunsStandaloneTermsOnTheSecondThreadAndPausesOnTheirErr
   ASSERT_TRUE(sim.termSplit());
   EXPECT_EQ(sim.threads(), 2);
   auto load = std::make_unique<ThrowingLoad>(15 * 31 + 15, 3 * Simulator::kBalanceSteps / 2);
-  const ThrowingLoad* throwing = load.get();
   sim.addTerm(std::move(load));
   State state;
   sim.reset(state);
   for (long long k = 0; k < Simulator::kBalanceSteps + 10; ++k) ASSERT_TRUE(sim.step(state)) << state.pause.reason;
-  // After the first measured assignment (step kBalanceSteps): one of the two costliest terms
-  // (membrane, stiffness damping) on each thread.
+  // After the first measured assignment (step kBalanceSteps), longest first to the less loaded
+  // thread: the membrane (the costliest) on the caller, the stiffness damping (about half of it)
+  // assigned to the second thread. (Either thread may run an assigned term: the caller takes
+  // what the helper has not started.)
   const std::vector<TermProfile> profile = sim.profile();
   int second = 0;
   for (const TermProfile& p : profile) second += p.second_thread ? 1 : 0;
@@ -214,12 +210,6 @@ TEST(Simulator, TermSplitRunsStandaloneTermsOnTheSecondThreadAndPausesOnTheirErr
     if (p.name == "damping") damping_second = p.second_thread;
   }
   EXPECT_NE(membrane_second, damping_second);
-  const bool load_second = [&] {
-    for (const TermProfile& p : profile)
-      if (p.name == "throwing_load") return p.second_thread;
-    return false;
-  }();
-  EXPECT_EQ(load_second, throwing->thread() != std::this_thread::get_id());
   // The error: a pause with the term's message, the positions of the last step kept.
   bool paused = false;
   for (long long k = 0; k < Simulator::kBalanceSteps && !paused; ++k) paused = !sim.step(state);
@@ -231,17 +221,28 @@ TEST(Simulator, TermSplitRunsStandaloneTermsOnTheSecondThreadAndPausesOnTheirErr
   EXPECT_FALSE(sim.step(state));  // stays paused
 }
 
-// A term that computes after another must be registered after it.
-TEST(Simulator, TermSplitRefusesATermOrderedBeforeTheOneItReads) {
+// A term that computes after another must be registered after it and ordered after it in the
+// step (addTerm refuses it otherwise, with or without the split).
+TEST(Simulator, RefusesATermOrderedBeforeTheOneItReads) {
   Scenario s = filmScenario();
   s.integrator.threads = 2;
   auto model = std::make_shared<const Model>(buildModel(s, prestretchedSheet(s, 30, 1.01)));
   Simulator sim(model);
   PointLoad unregistered(0, Vec3::Zero());
-  sim.addTerm(std::make_unique<After>(&unregistered));
+  EXPECT_THROW(sim.addTerm(std::make_unique<After>(&unregistered)), Error);
+  // The membrane (a built-in, rank after the unknown names such as "after") is registered but
+  // runs after it.
+  const ForceTerm* membrane = sim.findTerm("membrane");
+  ASSERT_NE(membrane, nullptr);
+  EXPECT_THROW(sim.addTerm(std::make_unique<After>(membrane)), Error);
+  // Registered and ordered before: accepted, and the step runs.
+  auto load = std::make_unique<PointLoad>(0, Vec3::Zero());
+  const ForceTerm* first = load.get();
+  sim.addTerm(std::move(load));
+  sim.addTerm(std::make_unique<After>(first));
   State state;
   sim.reset(state);
-  EXPECT_THROW(sim.step(state), Error);
+  EXPECT_TRUE(sim.step(state)) << state.pause.reason;
 }
 
 TEST(Simulator, CablesAreTensionOnly) {

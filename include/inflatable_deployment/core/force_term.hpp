@@ -52,8 +52,9 @@ class ForceTerm {
   /// prepare() of the terms wrote and its own members: the Simulator may run the terms' compute()
   /// on two threads side by side, with a term after the one it names on the same thread.
   virtual const ForceTerm* computesAfter() const { return nullptr; }
-  /// True if prepare() and compute() read of the state only positions, velocities, time and the
-  /// step count (and the computesAfter() term), and write nothing another term reads: the
+  /// True if prepare() and compute() read of the state only positions, velocities, time, the
+  /// step count and the fields only this term writes (the contact: state.contact), and the
+  /// computesAfter() term's output, and write nothing another term reads: the
   /// Simulator may then run them beside the other terms' prepare() (the gas step) and compute().
   /// Default false: such a term runs after every prepare() (as the hinges, which read the
   /// compartment pressures the gas step wrote).

@@ -27,6 +27,7 @@
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 
 namespace inflatable_deployment {
 namespace core {
@@ -47,20 +48,30 @@ class InlineOnly {
   bool saved_;
 };
 
-/// One persistent thread that runs a job beside the caller.
+/// One persistent thread that takes jobs beside the caller.
 ///
-/// Why not an OpenMP region: the antenna's step is about 250 us; libgomp's passive waits (which
+/// Why not an OpenMP region: the antenna's step is about 200 us; libgomp's passive waits (which
 /// deploy_sim and the node set, for shared machines) wake a sleeping worker with a futex on every
 /// region, and its active waits spin without bound. This thread spins for a bounded time after
 /// each job (kSpinSeconds, longer than the serial rest of a step), then sleeps on a condition
-/// variable: consecutive steps pay no system call, an idle or paused run costs no CPU. It runs
-/// with InlineOnly set: the loops of its jobs stay on it.
+/// variable: consecutive steps pay no system call, a run paused for longer than that costs no CPU.
+///
+/// The jobs of a call are claimed, one index at a time, by whichever thread gets to them first:
+/// the helper from the moment they are posted, the caller once its own share is done. So a
+/// helper that the scheduler has not run yet (a loaded machine) never holds the caller up: the
+/// caller takes the jobs itself and waits only for one the helper has started. Which thread runs
+/// a job decides nothing but the time: each job runs whole on one thread.
+///
+/// It runs with InlineOnly and one OpenMP thread: the loops of its jobs stay on it.
 class HelperThread {
  public:
   /// Spin this long for the next job before sleeping [s].
   static constexpr double kSpinSeconds = 2e-3;
+  /// A job: job(arg, index) for index in [0, count).
+  using Job = void (*)(void* arg, int index);
 
-  HelperThread() : thread_([this] { loop(); }) {}
+  /// `claims` false: the helper never takes a job, the caller runs them all (tests).
+  explicit HelperThread(bool claims = true) : claims_(claims), thread_([this] { loop(); }) {}
   ~HelperThread() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -72,15 +83,20 @@ class HelperThread {
   HelperThread(const HelperThread&) = delete;
   HelperThread& operator=(const HelperThread&) = delete;
 
-  /// Runs job(arg) on this thread's helper while the caller runs mine() (both with InlineOnly);
-  /// returns when both are done. An exception of either is rethrown after both finished (the
-  /// caller's first). No allocation.
+  /// Runs mine() on the caller and job(arg, i), i < count, on whichever thread claims i first
+  /// (both with InlineOnly); returns when all are done. Exceptions: mine()'s, else the one of the
+  /// lowest index that threw, is rethrown after all finished. No allocation unless one throws.
   template <typename Mine>
-  void runBeside(void (*job)(void*), void* arg, Mine&& mine) {
+  void runBeside(Job job, void* arg, int count, Mine&& mine) {
     job_ = job;
     arg_ = arg;
+    count_.store(count, std::memory_order_relaxed);
+    failed_index_ = count;
     error_ = nullptr;
-    const std::uint64_t ticket = posted_.fetch_add(1) + 1;  // seq_cst: pairs with the helper's sleeping_
+    completed_.store(0, std::memory_order_relaxed);
+    const std::uint64_t ticket = ++ticket_;
+    next_.store(ticket << kIndexBits, std::memory_order_release);  // publishes the fields above
+    posted_.store(ticket);  // seq_cst: pairs with the helper's sleeping_
     if (sleeping_.load()) {
       std::lock_guard<std::mutex> lock(mutex_);
       wake_.notify_one();
@@ -93,11 +109,13 @@ class HelperThread {
       } catch (...) {
         own = std::current_exception();
       }
+      runClaimed(ticket);  // what the helper has not taken yet
     }
-    // The helper's share is short: spin, then yield, so that a helper descheduled on a loaded
-    // machine gets the core.
-    for (int spins = 0; done_.load(std::memory_order_acquire) != ticket; ++spins) {
+    // The jobs the helper has started: spin, then yield, so that a helper descheduled on a
+    // loaded machine gets the core.
+    for (int spins = 0; completed_.load(std::memory_order_acquire) != count;) {
       if (spins < 4096) {
+        ++spins;
         relax();
       } else {
         std::this_thread::yield();
@@ -108,20 +126,43 @@ class HelperThread {
   }
 
  private:
+  static constexpr int kIndexBits = 20;  ///< job indices per call < 2^20
   static void relax() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
   }
 
+  /// Claims and runs the jobs of `ticket` until none is left (or the call is over).
+  void runClaimed(std::uint64_t ticket) {
+    constexpr std::uint64_t kIndexMask = (std::uint64_t{1} << kIndexBits) - 1;
+    std::uint64_t next = next_.load(std::memory_order_acquire);
+    for (;;) {
+      if ((next >> kIndexBits) != ticket) return;  // a later call (or an earlier one's leftover)
+      const int index = static_cast<int>(next & kIndexMask);
+      if (index >= count_.load(std::memory_order_relaxed)) return;  // (a later call's count fails the CAS below)
+      if (!next_.compare_exchange_weak(next, next + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+      try {
+        job_(arg_, index);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex_);
+        if (index < failed_index_) failed_index_ = index, error_ = std::current_exception();
+      }
+      completed_.fetch_add(1, std::memory_order_acq_rel);
+      next = next_.load(std::memory_order_acquire);
+    }
+  }
+
   void loop() {
     InlineOnly inline_only;
+    omp_set_num_threads(1);  // this thread's ICV: no team, and per-thread scratch sized for one
     std::uint64_t seen = 0;
     for (;;) {
       const auto start = std::chrono::steady_clock::now();
       for (int spins = 1; posted_.load() == seen && !stop_.load(); ++spins) {
         relax();
         if (spins % 256 != 0) continue;
+        spins = 0;
         if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < kSpinSeconds) continue;
         std::unique_lock<std::mutex> lock(mutex_);
         sleeping_.store(true);  // seq_cst: the poster sees it, or this sees its ticket
@@ -130,23 +171,24 @@ class HelperThread {
       }
       if (stop_.load()) return;
       seen = posted_.load();
-      try {
-        job_(arg_);
-      } catch (...) {
-        error_ = std::current_exception();
-      }
-      done_.store(seen, std::memory_order_release);
+      if (claims_) runClaimed(seen);
     }
   }
 
-  std::atomic<std::uint64_t> posted_{0};
-  std::atomic<std::uint64_t> done_{0};
+  const bool claims_;
+  std::uint64_t ticket_ = 0;              ///< the caller's count of calls
+  std::atomic<std::uint64_t> next_{0};    ///< ticket << kIndexBits | the next index to claim
+  std::atomic<int> completed_{0};         ///< jobs of the current call finished
+  std::atomic<std::uint64_t> posted_{0};  ///< the latest ticket, for the helper's wait
   std::atomic<bool> sleeping_{false};
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
   std::condition_variable wake_;
-  void (*job_)(void*) = nullptr;
+  std::mutex error_mutex_;
+  Job job_ = nullptr;
   void* arg_ = nullptr;
+  std::atomic<int> count_{0};
+  int failed_index_ = 0;
   std::exception_ptr error_;
   std::thread thread_;  // last: starts after every member above is constructed
 };
@@ -209,17 +251,17 @@ template <typename Body>
 void parallelRanges(int n, bool worth_team, bool worth_helper, Body&& body, int helper_split = -1) {
   if (n <= 0) return;
   if (t_helper && !t_inline_only && worth_helper && n > 1) {
-    struct Job {
-      Body* body;
+    struct Part {
+      std::remove_reference_t<Body>* body;
       int begin, end;
-      static void run(void* p) {
-        Job* job = static_cast<Job*>(p);
-        (*job->body)(job->begin, job->end, 1);
+      static void run(void* p, int) {
+        Part* part = static_cast<Part*>(p);
+        (*part->body)(part->begin, part->end, 1);
       }
     };
     const int mid = helper_split > 0 && helper_split < n ? helper_split : n - n / 2;
-    Job job{&body, mid, n};
-    t_helper->runBeside(&Job::run, &job, [&] { body(0, mid, 0); });
+    Part second{&body, mid, n};
+    t_helper->runBeside(&Part::run, &second, 1, [&] { body(0, mid, 0); });
     return;
   }
   if (forkThreads(worth_team)) {

@@ -275,7 +275,7 @@ struct IntegratorParams {
   double safety_factor = 0.9;                ///< fraction of the stable limit used when automatic
   bool substep_if_unstable = false;          ///< a step above the limit is sub-stepped instead of refused
   double duration_s = 1.0;                   ///< simulated time of a run [s]
-  int threads = 0;                           ///< 0 = automatic: one per 20,000 triangles, at most all cores
+  int threads = 0;                           ///< 0 = automatic: 2 above 256 triangles, one per 20,000 beyond 40,000, at most all cores (simulator.hpp)
   double energy_blowup_factor = 1e3;         ///< pause when kinetic energy exceeds this x (work in + initial + 1 J)
   /// Initial relaxation (0 = none): before t = 0, at most this many steps with the valves shut
   /// and kinetic damping (every node stopped when the kinetic energy passes a peak), so that the

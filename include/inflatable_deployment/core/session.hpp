@@ -80,6 +80,8 @@ class DeploymentSession {
   /// Threads of the step (Simulator::threads()) and whether its terms are split over two.
   int threads() const;
   bool termSplit() const;
+  /// Times the split's measurements switched it off or on (Simulator::termSplitSwitches()).
+  long long termSplitSwitches() const;
 
  private:
   struct Impl;

@@ -30,14 +30,24 @@
 /// keeps the last finite configuration. No allocation inside an explicit step() (except the pause
 /// message); a backward-Euler step allocates in the sparse LU's factorisation (Eigen).
 /// Threads: IntegratorParams::threads (0 = automatic: 2 above 256 triangles, one per 20,000
-/// triangles beyond 40,000, at most all cores). Below 40,000 triangles a second thread takes
-/// whole terms (the term split): compute() of the terms runs on two threads, each term on one,
-/// assigned by their measured cost every kBalanceSteps steps (a term that reads another's last
-/// compute(), ForceTerm::computesAfter(), runs after it on the same thread), and every loop
-/// runs on the thread that reached it; the rest of the step stays on the caller's thread. So
-/// the arithmetic is the one-thread step's, bit for bit. From 40,000 triangles the loops of the
-/// step are shared by an OpenMP team of that many threads instead; results are then
-/// bit-identical for a given thread count (the built-in terms: for any thread count).
+/// triangles beyond 40,000, at most all cores). Below 40,000 triangles any count of 2 or more
+/// gives the term split, which uses two threads (threads() reports the count asked for): the
+/// prepare() and compute() of the standalone() terms assigned to the second thread (a
+/// HelperThread, parallel.hpp) run beside those of the others, each term whole on one thread,
+/// assigned by their measured cost every kBalanceSteps steps (a term that reads another's
+/// output, ForceTerm::computesAfter(), runs after it on the same thread; the caller takes the
+/// assigned terms the helper has not started). The rest of the step stays on the caller, except
+/// that the helper also takes half of the proximity list's rebuilds when the collision filter
+/// triggers them (parallelRanges(), merged in node order). So the arithmetic is the one-thread
+/// step's, bit for bit. The split is kept only while it pays: every kBalanceSteps steps the
+/// wall time of the window is measured, and now and then a window runs in the other mode
+/// (updateSplit()); on a loaded machine, where the helper waits for a core, the step then runs
+/// on one thread. If a term throws, the first in slot order is rethrown (the run pauses); the
+/// terms after it may have run on the other thread (their diagnostics, e.g. state.contact, are
+/// then of this step). From 40,000 triangles the loops of the step are shared by an OpenMP team
+/// of that many threads instead; results are then bit-identical for a given thread count (the
+/// built-in terms: for any thread count). The model build does not depend on the thread count
+/// (Eigen's own OpenMP is off: EIGEN_DONT_PARALLELIZE).
 ///
 /// Sources: simulator.cpp (terms, the explicit step, the books both steps share) and
 /// simulator_implicit.cpp (the backward-Euler step and the "auto" switch).
@@ -65,7 +75,10 @@
 /// struck: under backward Euler's damping its kinetic energy stays small; from the second
 /// backward-Euler step on). Not with rigid bodies (ConfigError).
 
+#include <chrono>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -119,6 +132,10 @@ class Simulator {
   /// True if the terms' compute() runs on two threads (the term split; threads() >= 2 below
   /// 40,000 triangles).
   bool termSplit() const { return worker_ != nullptr; }
+  /// True if the last step ran split: the mode the measurements chose (or a probe of the other).
+  bool termSplitActive() const { return split_active_; }
+  /// Times the split was switched on or off by the measurements (updateSplit()).
+  long long termSplitSwitches() const { return split_switches_; }
   /// Steps between the term split's assignments.
   static constexpr long long kBalanceSteps = 1000;
   /// The backward-Euler step h [s] (scheme "implicit" or "auto"; 0 for "explicit").
@@ -168,6 +185,11 @@ class Simulator {
   void prepareSlot(Slot& slot, StepContext& ctx);
   /// compute() of one slot into its buffer (profiled).
   void computeSlot(Slot& slot, StepContext& ctx);
+  /// The term split's mode for this step (every kBalanceSteps steps: measure, probe, assign).
+  void updateSplit();
+  /// prepareSlot() or computeSlot() of slot s, an exception kept for computeTerms() to rethrow
+  /// (the one of the lowest slot) after both threads are done (the term split).
+  void runSlot(std::size_t s, bool prepare, StepContext& ctx);
   /// The term split's assignment: the groups (a term with those that compute after it) that are
   /// standalone, by their prepare() + compute() time since the last assignment, longest first,
   /// each to the less loaded thread; the others stay on the caller.
@@ -194,11 +216,23 @@ class Simulator {
   int loop_threads_ = 1;                ///< OpenMP threads of the loops (1 with the term split)
   std::unique_ptr<HelperThread> worker_;  ///< the term split's second thread (null without)
   StepContext* split_ctx_ = nullptr;    ///< the context of the computeTerms() in progress
-  long long split_calls_ = 0;           ///< computeTerms() calls with the split
+  long long split_steps_ = 0;           ///< steps since the start (the split's windows)
+  bool split_on_ = false;               ///< the split's mode (updateSplit())
+  bool split_active_ = false;           ///< this step runs split (its mode, or a probe of the other)
+  bool probing_ = false;                ///< this window runs in the other mode
+  int probe_interval_ = 8;              ///< windows between probes
+  int windows_since_probe_ = 0;
+  long long split_switches_ = 0;        ///< mode changes so far
+  double last_window_s_ = 0.0;          ///< wall time of the last window in the current mode [s]
+  std::chrono::steady_clock::time_point window_start_;
   std::vector<int> balance_group_;      ///< balanceTerms()' scratch: each slot's group (its first slot)
   std::vector<double> balance_load_;    ///< ... each group's prepare() + compute() time [s]
   std::vector<char> balance_movable_;   ///< ... whether the group may run on the worker (standalone)
   std::vector<int> balance_order_;      ///< ... the groups, longest first
+  std::vector<int> worker_groups_;      ///< the groups assigned to the worker (its jobs), longest first
+  std::size_t split_error_slot_ = 0;    ///< the lowest slot whose prepare()/compute() threw in this step
+  std::exception_ptr split_error_;      ///< its exception
+  std::mutex split_error_mutex_;
   std::vector<Slot> slots_;
   Forces force_total_;                  ///< [N] 3 x num_nodes
   Positions x_next_;                    ///< x(t+dt) [m] 3 x num_nodes

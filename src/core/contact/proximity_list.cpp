@@ -17,8 +17,9 @@ namespace contact {
 namespace {
 /// Loops over fewer nodes than this run on one thread (as in contact_term.cpp).
 constexpr int kParallelThreshold = 4096;
-/// List entries (or nodes of a rebuild's hash queries) from which a loop shares its range with
-/// the step's helper thread (parallel.hpp: a hand-off costs well under a microsecond).
+/// List entries (a quarter of that in nodes for a rebuild's hash queries) from which a loop
+/// shares its range with the step's helper thread (parallel.hpp: a hand-off costs well under a
+/// microsecond).
 constexpr int kHelperThreshold = 1024;
 /// Growth of the reference boxes, in skins (see proximity_list.hpp: 1.3 s is needed).
 constexpr double kBoxGrowthSkins = 1.5;
