@@ -102,6 +102,18 @@ TEST(Parallel, HelperAndCallerShareTheJobs) {
   EXPECT_FALSE(t_inline_only);  // restored on the caller
   std::printf("the helper ran %d of %d jobs\n", helper_ran, 500 * 16);
   EXPECT_GT(helper_ran, 0);  // over 8,000 jobs of microseconds, some certainly (the thread runs)
+  // Asleep (no job for longer than its spin), the helper wakes for the next calls: within 2 s of
+  // calls it takes a job (a lost wake-up would leave every job to the caller).
+  for (int round = 0; round < 3; ++round) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(5 * HelperThread::kSpinSeconds));
+    bool woke = false;
+    const auto start = std::chrono::steady_clock::now();
+    while (!woke && std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) {
+      helper.runBeside(&Jobs::run, &jobs, 16, [] {});
+      for (const std::thread::id& id : jobs.ids) woke = woke || id != std::this_thread::get_id();
+    }
+    EXPECT_TRUE(woke) << "round " << round;
+  }
 }
 
 // A helper that takes nothing (a descheduled one, for the caller): the caller runs every job
