@@ -249,6 +249,15 @@ bool Simulator::step(State& state) {
     throw Error("Simulator::step: state not sized for this model (call reset())");
   }
   omp_set_num_threads(loop_threads_);
+  // The split's windows count the time inside step() only (not a pause, a paced caller's sleep
+  // or its outputs between steps).
+  struct BusyTime {
+    double* total;
+    Clock::time_point start;
+    ~BusyTime() {
+      if (total) *total += secondsSince(start);
+    }
+  } busy{worker_ ? &window_busy_s_ : nullptr, Clock::now()};
   if (worker_) updateSplit();
   HelperScope helper(split_active_ ? worker_.get() : nullptr);  // the split's thread also takes the step's range loops
   try {
@@ -524,8 +533,8 @@ void Simulator::computeTerms(StepContext& ctx) {
 }
 
 void Simulator::updateSplit() {
-  // Every kBalanceSteps steps (a window): the wall time of the window that ended, then the mode of
-  // the next. One window in the other mode now and then (a probe; after kProbeWindows windows,
+  // Every kBalanceSteps steps (a window): the time the window that ended spent in step(), then the
+  // mode of the next. One window in the other mode now and then (a probe; after kProbeWindows windows,
   // the interval doubling while the probes confirm the mode, up to 8 x) decides whether the
   // split pays: it is switched when the probe's window took less than kSwitchRatio x the last
   // window in the current mode. A loaded machine makes the split slower than one thread (the
@@ -533,9 +542,8 @@ void Simulator::updateSplit() {
   constexpr int kProbeWindows = 8;
   constexpr double kSwitchRatio = 0.97;
   if (split_steps_++ % kBalanceSteps != 0) return;
-  const auto now = Clock::now();
   if (split_steps_ > 1) {
-    const double elapsed = std::chrono::duration<double>(now - window_start_).count();
+    const double elapsed = window_busy_s_;
     if (probing_) {
       probing_ = false;
       if (elapsed < kSwitchRatio * last_window_s_) {
@@ -553,7 +561,7 @@ void Simulator::updateSplit() {
       }
     }
   }
-  window_start_ = now;
+  window_busy_s_ = 0.0;
   split_active_ = probing_ ? !split_on_ : split_on_;
   if (split_active_) balanceTerms();
 }

@@ -40,7 +40,7 @@
 /// that the helper also takes half of the proximity list's rebuilds when the collision filter
 /// triggers them (parallelRanges(), merged in node order). So the arithmetic is the one-thread
 /// step's, bit for bit. The split is kept only while it pays: every kBalanceSteps steps the
-/// wall time of the window is measured, and now and then a window runs in the other mode
+/// time the window spent in step() is measured, and now and then a window runs in the other mode
 /// (updateSplit()); on a loaded machine, where the helper waits for a core, the step then runs
 /// on one thread. If a term throws, the first in slot order is rethrown (the run pauses); the
 /// terms after it may have run on the other thread (their diagnostics, e.g. state.contact, are
@@ -75,7 +75,6 @@
 /// struck: under backward Euler's damping its kinetic energy stays small; from the second
 /// backward-Euler step on). Not with rigid bodies (ConfigError).
 
-#include <chrono>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -223,8 +222,8 @@ class Simulator {
   int probe_interval_ = 8;              ///< windows between probes
   int windows_since_probe_ = 0;
   long long split_switches_ = 0;        ///< mode changes so far
-  double last_window_s_ = 0.0;          ///< wall time of the last window in the current mode [s]
-  std::chrono::steady_clock::time_point window_start_;
+  double last_window_s_ = 0.0;          ///< time in step() of the last window in the current mode [s]
+  double window_busy_s_ = 0.0;          ///< time in step() of the window in progress [s]
   std::vector<int> balance_group_;      ///< balanceTerms()' scratch: each slot's group (its first slot)
   std::vector<double> balance_load_;    ///< ... each group's prepare() + compute() time [s]
   std::vector<char> balance_movable_;   ///< ... whether the group may run on the worker (standalone)
