@@ -1,7 +1,7 @@
 /// @file simulator_implicit.cpp
 /// The Simulator's backward-Euler steps and the "auto" switch (simulator.hpp; the algebra in
-/// implicit.hpp). The explicit step, the books both share and the term bookkeeping are in
-/// simulator.cpp.
+/// implicit.hpp). The explicit step and the books both share are in simulator.cpp, the term
+/// bookkeeping in simulator_terms.cpp.
 #include <algorithm>
 #include <cmath>
 #include <sstream>

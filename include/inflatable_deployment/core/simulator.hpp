@@ -49,8 +49,9 @@
 /// built-in terms: for any thread count). The model build does not depend on the thread count
 /// (Eigen's own OpenMP is off: EIGEN_DONT_PARALLELIZE).
 ///
-/// Sources: simulator.cpp (terms, the explicit step, the books both steps share) and
-/// simulator_implicit.cpp (the backward-Euler step and the "auto" switch).
+/// Sources: simulator.cpp (the explicit step, the books both steps share), simulator_terms.cpp
+/// (the terms' registration, profile and running, the term split) and simulator_implicit.cpp
+/// (the backward-Euler step and the "auto" switch).
 ///
 /// Backward Euler (integrator.scheme "implicit", or "auto" while the motion is quasi-static; the
 /// algebra in implicit.hpp): a step of h = implicit_time_step_s (default 20 x the explicit step).
