@@ -61,12 +61,24 @@ void Simulator::addSlot(std::unique_ptr<ForceTerm> term) {
     }
   }
   slots_.insert(it, std::move(slot));
-  // The term split's scratch, sized here so that no step allocates it.
-  balance_group_.resize(slots_.size());
-  balance_load_.resize(slots_.size());
-  balance_movable_.resize(slots_.size());
-  balance_order_.reserve(slots_.size());
-  worker_groups_.reserve(slots_.size());
+  // The term split's groups (a term and the terms that compute after it, so each thread runs a
+  // group's slots in slot order) and whether each may run on the worker (every term
+  // standalone()): fixed once the terms are registered, so derived here, with the split's
+  // scratch sized (no step allocates it).
+  const std::size_t num_slots = slots_.size();
+  balance_group_.resize(num_slots);
+  balance_movable_.assign(num_slots, 1);
+  for (std::size_t s = 0; s < num_slots; ++s) {
+    balance_group_[s] = static_cast<int>(s);
+    const ForceTerm* reads = slots_[s].term->computesAfter();
+    for (std::size_t b = 0; reads && b < s; ++b) {
+      if (slots_[b].term.get() == reads) balance_group_[s] = balance_group_[b];
+    }
+    if (!slots_[s].term->standalone()) balance_movable_[static_cast<std::size_t>(balance_group_[s])] = 0;  // on the caller
+  }
+  balance_load_.resize(num_slots);
+  balance_order_.reserve(num_slots);
+  worker_groups_.reserve(num_slots);
 }
 
 ForceTerm* Simulator::findTerm(const std::string& name) {
@@ -204,24 +216,14 @@ void Simulator::computeSlot(Slot& slot, StepContext& ctx) {
 }
 
 void Simulator::balanceTerms() {
-  // Groups: a term and the terms that compute after it (ForceTerm::computesAfter(), checked by
-  // addSlot() to follow it in slot order), so each thread runs a group's slots in slot order.
-  // The scratch vectors are sized by addSlot() (no allocation in the step).
+  // The groups and whether they may move are addSlot()'s; the scratch vectors are sized there.
   const std::size_t num_slots = slots_.size();
-  std::vector<int>& group = balance_group_;
+  const std::vector<int>& group = balance_group_;
+  const std::vector<char>& movable = balance_movable_;
   std::vector<double>& load = balance_load_;
-  std::vector<char>& movable = balance_movable_;
   std::vector<int>& order = balance_order_;
   std::fill(load.begin(), load.end(), 0.0);
-  std::fill(movable.begin(), movable.end(), 1);
   order.clear();
-  for (std::size_t s = 0; s < num_slots; ++s) {
-    group[s] = static_cast<int>(s);
-    const ForceTerm* before = slots_[s].term->computesAfter();
-    for (std::size_t b = 0; before && b < s; ++b) {
-      if (slots_[b].term.get() == before) group[s] = group[b];
-    }
-  }
   // Each group's prepare() + compute() time since the last assignment. Before any measurement
   // (the first assignment): the contact terms, the costliest group on both shipped scenarios,
   // count 1 and the others a little.
@@ -230,7 +232,6 @@ void Simulator::balanceTerms() {
   for (std::size_t s = 0; s < num_slots; ++s) {
     const std::size_t g = static_cast<std::size_t>(group[s]);
     load[g] += measured ? slots_[s].window_seconds : (isContact(slots_[s].term->name()) ? 1.0 : 0.5 / static_cast<double>(num_slots));
-    if (!slots_[s].term->standalone()) movable[g] = 0;  // runs after every prepare(): on the caller
     slots_[s].window_seconds = 0.0;
   }
   double caller = 0.0, worker = 0.0;

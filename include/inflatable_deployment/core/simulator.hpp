@@ -225,10 +225,10 @@ class Simulator {
   long long split_switches_ = 0;        ///< mode changes so far
   double last_window_s_ = 0.0;          ///< time in step() of the last window in the current mode [s]
   double window_busy_s_ = 0.0;          ///< time in step() of the window in progress [s]
-  std::vector<int> balance_group_;      ///< balanceTerms()' scratch: each slot's group (its first slot)
-  std::vector<double> balance_load_;    ///< ... each group's prepare() + compute() time [s]
-  std::vector<char> balance_movable_;   ///< ... whether the group may run on the worker (standalone)
-  std::vector<int> balance_order_;      ///< ... the groups, longest first
+  std::vector<int> balance_group_;      ///< each slot's group (its first slot), by addSlot()
+  std::vector<char> balance_movable_;   ///< whether the group may run on the worker (all standalone), by addSlot()
+  std::vector<double> balance_load_;    ///< balanceTerms()' scratch: each group's prepare() + compute() time [s]
+  std::vector<int> balance_order_;      ///< ... the movable groups, longest first
   std::vector<int> worker_groups_;      ///< the groups assigned to the worker (its jobs), longest first
   std::size_t split_error_slot_ = 0;    ///< the lowest slot whose prepare()/compute() threw in this step
   std::exception_ptr split_error_;      ///< its exception
