@@ -244,7 +244,7 @@ void IntegratorParams::validate(const std::string& key) const {
   requireNonNegative(key + ".time_step_s", time_step_s, "[s] (0 = automatic)");
   requireRange(key + ".safety_factor", safety_factor, 1e-3, 1.0, "a factor in (0, 1]");
   requirePositive(key + ".duration_s", duration_s, "[s]");
-  if (threads < 0 || threads > 256) throw ConfigError(key + ".threads", toText(threads), "an integer in [0, 256] (0 = automatic: one thread per 20,000 triangles, at most all cores)");
+  if (threads < 0 || threads > 256) throw ConfigError(key + ".threads", toText(threads), "an integer in [0, 256] (0 = automatic: 2 above 256 triangles, one per 20,000 triangles beyond 40,000, at most all cores)");
   requirePositive(key + ".energy_blowup_factor", energy_blowup_factor, "[-]");
   if (relaxation_steps < 0) throw ConfigError(key + ".relaxation_steps", toText(relaxation_steps), "an integer >= 0 (0 = no relaxation)");
   requirePositive(key + ".relaxation_tolerance", relaxation_tolerance, "[-]");

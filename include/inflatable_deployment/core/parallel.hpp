@@ -284,17 +284,8 @@ template <typename Index>
 int splitByEntries(const Index* begin, int n) {
   if (n < 2) return n;
   if (!(begin[n] > 0)) return n - n / 2;  // no entries: the middle
-  const Index half = begin[n] / 2;
-  int lo = 1, hi = n - 1;  // the smallest i with begin[i] >= half, within [1, n - 1]
-  while (lo < hi) {
-    const int mid = lo + (hi - lo) / 2;
-    if (begin[mid] >= half) {
-      hi = mid;
-    } else {
-      lo = mid + 1;
-    }
-  }
-  return lo;
+  // The smallest i in [1, n - 2] with begin[i] >= half, else n - 1.
+  return static_cast<int>(std::lower_bound(begin + 1, begin + n - 1, begin[n] / 2) - begin);
 }
 
 /// region() run by a team when forkThreads(worth), else by this thread alone.
