@@ -4,6 +4,7 @@
 #include <set>
 
 #include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/gas/orifice.hpp"
 
 namespace inflatable_deployment {
 namespace core {
@@ -177,6 +178,21 @@ void ValveParams::validate(const std::string& key) const {
     if (target_pressure_pa > supply_pressure_pa)
       throw ConfigError(key + ".target_pressure_pa", toText(target_pressure_pa), "at most supply_pressure_pa");
   }
+  requireNonNegative(key + ".max_mass_flow_kg_s", max_mass_flow_kg_s, "[kg/s] (0 = automatic)");
+  if (mode == ValveMode::MassFlow && max_mass_flow_kg_s > 0.0 && mass_flow_kg_s > max_mass_flow_kg_s)
+    throw ConfigError(key + ".mass_flow_kg_s", toText(mass_flow_kg_s), "at most max_mass_flow_kg_s = " + toText(max_mass_flow_kg_s) + " kg/s");
+}
+
+double ValveParams::chokedSupplyFlow(const GasParams& gas) const {
+  if (!(supply_pressure_pa > 0.0) || !(area_m2 > 0.0) || !(supply_temperature_k > 0.0)) return 0.0;
+  return discharge_coefficient * area_m2 * supply_pressure_pa / std::sqrt(gas.specific_gas_constant_j_kgk * supply_temperature_k) *
+         chokedFlowFunction(gas.heat_capacity_ratio);
+}
+
+double ValveParams::massFlowLimit(const GasParams& gas) const {
+  if (max_mass_flow_kg_s > 0.0) return max_mass_flow_kg_s;
+  const double choked = chokedSupplyFlow(gas);
+  return choked > 0.0 ? choked : mass_flow_kg_s;
 }
 
 void ValveCommandParams::validate(const std::string& key) const {
@@ -216,6 +232,7 @@ void ContactParams::validate(const std::string& key) const {
   requireNonNegative(key + ".thickness_m", thickness_m, "[m] (0 = derived)");
   requireNonNegative(key + ".stiffness_n_m", stiffness_n_m, "[N/m] (0 = derived)");
   requireNonNegative(key + ".damping_ratio", damping_ratio, "[-]");
+  requireRange(key + ".memory_budget_mb", memory_budget_mb, 1.0, 1.0e6, "a budget in [1, 1e6] MB");
 }
 
 void JointParams::validate(const std::string& key) const {
@@ -246,6 +263,8 @@ void IntegratorParams::validate(const std::string& key) const {
   requirePositive(key + ".duration_s", duration_s, "[s]");
   if (threads < 0 || threads > 256) throw ConfigError(key + ".threads", toText(threads), "an integer in [0, 256] (0 = automatic: 2 above 256 triangles, one per 20,000 triangles beyond 40,000, at most all cores)");
   requirePositive(key + ".energy_blowup_factor", energy_blowup_factor, "[-]");
+  requireNonNegative(key + ".max_node_speed_m_s", max_node_speed_m_s, "[m/s] (0 = automatic)");
+  requireNonNegative(key + ".max_extent_m", max_extent_m, "[m] (0 = automatic)");
   if (relaxation_steps < 0) throw ConfigError(key + ".relaxation_steps", toText(relaxation_steps), "an integer >= 0 (0 = no relaxation)");
   requirePositive(key + ".relaxation_tolerance", relaxation_tolerance, "[-]");
   if (relaxation_scope != "global" && relaxation_scope != "member") {
@@ -329,6 +348,16 @@ void Scenario::validate() const {
     const std::string key = "valve_schedule[" + std::to_string(i) + "]";
     valve_schedule[i].validate(key);
     if (!valve_names.count(valve_schedule[i].valve)) throw ConfigError(key + ".valve", valve_schedule[i].valve, "a valve: " + join(valve_names));
+    const ValveCommandParams& c = valve_schedule[i];
+    for (const ValveParams& v : valves) {
+      if (v.name != c.valve) continue;
+      if (c.action == ValveAction::SetMassFlow && c.value > v.massFlowLimit(gas))
+        throw ConfigError(key + ".value", toText(c.value), "a mass flow at most the limit of valve '" + v.name + "', " +
+                                                                toText(v.massFlowLimit(gas)) + " kg/s (its max_mass_flow_kg_s)");
+      if (c.action == ValveAction::SetTargetPressure && !(v.supply_pressure_pa > 0.0 && c.value <= v.supply_pressure_pa))
+        throw ConfigError(key + ".value", toText(c.value), "a target pressure at most the supply pressure of valve '" + v.name + "', " +
+                                                                toText(v.supply_pressure_pa) + " Pa");
+    }
   }
   membrane.validate("membrane");
   hinges.validate("hinges");

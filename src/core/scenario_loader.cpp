@@ -272,6 +272,7 @@ Scenario convert(const YAML::Node& root) {
     item.get("mass_flow_kg_s", v.mass_flow_kg_s);
     item.get("target_pressure_pa", v.target_pressure_pa);
     item.get("initial_open_fraction", v.initial_open_fraction);
+    item.get("max_mass_flow_kg_s", v.max_mass_flow_kg_s);
     s.valves.push_back(v);
   });
   forEachItem(r, "valve_schedule", [&](MapReader& item) {
@@ -313,6 +314,7 @@ Scenario convert(const YAML::Node& root) {
     c.get("edge_edge", s.contact.edge_edge);
     c.get("collision_filter", s.contact.collision_filter);
     c.get("impact_zones", s.contact.impact_zones);
+    c.get("memory_budget_mb", s.contact.memory_budget_mb);
     c.finish();
   }
   {
@@ -340,6 +342,8 @@ Scenario convert(const YAML::Node& root) {
     i.get("duration_s", s.integrator.duration_s);
     i.get("threads", s.integrator.threads);
     i.get("energy_blowup_factor", s.integrator.energy_blowup_factor);
+    i.get("max_node_speed_m_s", s.integrator.max_node_speed_m_s);
+    i.get("max_extent_m", s.integrator.max_extent_m);
     i.get("relaxation_steps", s.integrator.relaxation_steps);
     i.get("relaxation_tolerance", s.integrator.relaxation_tolerance);
     i.get("relaxation_scope", s.integrator.relaxation_scope);

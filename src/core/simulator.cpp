@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "inflatable_deployment/core/errors.hpp"
@@ -46,6 +47,25 @@ Simulator::Simulator(std::shared_ptr<const Model> model) : model_(std::move(mode
   }
   stable_ = estimateStableTimeStep(m);
   choice_ = chooseTimeStep(params, stable_);
+  // Runaway guard limits: the fastest elastic wave of the membranes, and 10 x the model's size.
+  max_speed_m_s_ = params.max_node_speed_m_s;
+  if (!(max_speed_m_s_ > 0.0)) {
+    max_speed_m_s_ = std::numeric_limits<double>::infinity();
+    double fastest = 0.0;
+    for (const auto& entry : m.scenario.materials) {
+      const MembraneMaterial& mat = entry.second;
+      fastest = std::max(fastest, std::sqrt(mat.youngs_modulus_pa / (mat.density_kg_m3 * (1.0 - mat.poisson_ratio * mat.poisson_ratio))));
+    }
+    if (fastest > 0.0 && std::isfinite(fastest)) max_speed_m_s_ = fastest;
+  }
+  max_extent_m_ = params.max_extent_m;
+  if (!(max_extent_m_ > 0.0)) {
+    double size = 0.0;
+    for (const Positions* x : {&m.assembly.unstressed, &m.assembly.folded}) {
+      if (x->cols() > 0 && x->allFinite()) size = std::max(size, (x->rowwise().maxCoeff() - x->rowwise().minCoeff()).maxCoeff());
+    }
+    max_extent_m_ = size > 0.0 ? 10.0 * size : std::numeric_limits<double>::infinity();
+  }
   if (params.scheme != "explicit") {
     if (!m.rigid_bodies.empty()) {
       throw ConfigError("integrator.scheme", params.scheme,
@@ -296,6 +316,9 @@ bool Simulator::advance(State& state, double dt) {
     return false;
   }
 
+  // Guard: runaway, before the filter sizes anything by x(t+dt)
+  if (!runawayGuard(state, x_next_, t, dt)) return false;
+
   // Collision filter (contact): corrections dx of x(t+dt), booked as the impulse force
   // (m/dt^2 + c/2dt) dx that the update turns into dx (Dissipative: trapezoidal work through t,
   // as the other dissipative terms).
@@ -427,6 +450,40 @@ void Simulator::commitStep(State& state, const EnergyState& e, const Forces& for
   state.time_s = t + dt;
   state.time_step_s = dt;
   ++state.steps;
+}
+
+bool Simulator::runawayGuard(State& state, const Positions& next, double t, double h) {
+  const int n = static_cast<int>(next.cols());
+  if (n == 0) return true;
+  const double* xn = next.data();
+  const double* x = state.node_position.data();
+  const double limit2 = (max_speed_m_s_ * h) * (max_speed_m_s_ * h);
+  Vec3 lower = next.col(0), upper = next.col(0);
+  int fastest = -1;
+  double fastest2 = limit2;
+  for (int i = 0; i < n; ++i) {
+    double d2 = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      const double p = xn[3 * i + j], d = p - x[3 * i + j];
+      d2 += d * d;
+      lower[j] = std::min(lower[j], p);
+      upper[j] = std::max(upper[j], p);
+    }
+    if (d2 > fastest2) fastest2 = d2, fastest = i;
+  }
+  const double extent = (upper - lower).maxCoeff();
+  if (fastest < 0 && extent <= max_extent_m_) return true;
+  std::ostringstream why;
+  why.precision(6);
+  if (fastest >= 0) {
+    why << "runaway: node " << fastest << " moves at " << std::sqrt(fastest2) / h << " m/s, above integrator.max_node_speed_m_s = "
+        << max_speed_m_s_ << " m/s";
+  } else {
+    why << "runaway: the model spans " << extent << " m, above integrator.max_extent_m = " << max_extent_m_ << " m";
+  }
+  why << " at t = " << t << " s (the mesh is blowing up; a valve command or load beyond what the structure holds?)";
+  pause(state, why.str());
+  return false;
 }
 
 bool Simulator::kineticGuard(State& state, const EnergyState& e, const Positions& next, double t) {

@@ -330,6 +330,7 @@ bool Simulator::advanceImplicit(State& state, double h) {
     e.initial = start_kinetic + start_potential;
   }
   setBalanceError(e);
+  if (!runawayGuard(state, x_next_, t, h)) return false;
   if (!kineticGuard(state, e, x_next_, t)) return false;
 
   // Commit x(t + h)

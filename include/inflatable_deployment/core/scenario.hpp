@@ -169,7 +169,17 @@ struct ValveParams {
   double mass_flow_kg_s = 0.0;               ///< mass_flow mode: imposed rate when fully open [kg/s]
   double target_pressure_pa = 0.0;           ///< regulator: absolute pressure held in the compartment [Pa]
   double initial_open_fraction = 0.0;        ///< [0, 1]
+  /// Largest mass flow a scheduled or run-time set_mass_flow may impose [kg/s]; 0 = automatic:
+  /// the choked flow of the valve's supply through Cd A (supply_pressure_pa and area_m2 > 0),
+  /// else mass_flow_kg_s. A command above it is refused with a message naming the limit.
+  double max_mass_flow_kg_s = 0.0;
   void validate(const std::string& key) const;
+  /// The mass-flow limit in force [kg/s]: max_mass_flow_kg_s if > 0, else the automatic rule
+  /// above (chokedSupplyFlow() if the valve has a supply, else mass_flow_kg_s).
+  double massFlowLimit(const GasParams& gas) const;
+  /// Choked flow of the supply at full opening, Cd A P_s / sqrt(R_s T_s) sqrt(k)
+  /// (2/(k+1))^((k+1)/(2(k-1))) [kg/s]: the most the supply can deliver (0 without a supply).
+  double chokedSupplyFlow(const GasParams& gas) const;
 };
 
 enum class ValveAction { Open, Close, SetFraction, SetMassFlow, SetTargetPressure };
@@ -218,6 +228,10 @@ struct ContactParams {
   /// Antenna, first 2 s: with zones 0 crossings, 14.4 % energy balance, tube_1 at 5.1 m; without,
   /// 38 crossings, 10.0 %, tube_1 at 7.2 m (docs/VALIDATION.md 3).
   bool impact_zones = true;
+  /// Memory the contact's spatial hashes and proximity lists may take [MB]. A rebuild that would
+  /// need more (a mesh that has blown up, boxes over the whole domain) pauses the run with a
+  /// diagnostic before it allocates. The antenna at paper resolution needs under 10 MB.
+  double memory_budget_mb = 512.0;
   void validate(const std::string& key) const;
 };
 
@@ -277,6 +291,15 @@ struct IntegratorParams {
   double duration_s = 1.0;                   ///< simulated time of a run [s]
   int threads = 0;                           ///< 0 = automatic: 2 above 256 triangles, one per 20,000 beyond 40,000, at most all cores (simulator.hpp)
   double energy_blowup_factor = 1e3;         ///< pause when kinetic energy exceeds this x (work in + initial + 1 J)
+  /// Runaway guard: the run pauses when a node moves faster than this in a step [m/s]; 0 =
+  /// automatic: the fastest elastic wave speed of the model's membrane materials,
+  /// sqrt(E / (rho (1 - nu^2))) (344 m/s for the validation tube's film, 1,590 m/s for Kapton). A
+  /// node outrunning the waves that carry its loads means the mesh is being torn apart by the
+  /// numerics. Checked on every step before any contact structure is sized by the new positions.
+  double max_node_speed_m_s = 0.0;
+  /// Runaway guard: pauses when the nodes' bounding box grows beyond this along any axis [m]; 0 =
+  /// automatic: 10 x the largest side of the bounding boxes of the design shape and the folded start.
+  double max_extent_m = 0.0;
   /// Initial relaxation (0 = none): before t = 0, at most this many steps with the valves shut
   /// and kinetic damping (every node stopped when the kinetic energy passes a peak), so that the
   /// stowed configuration settles to equilibrium instead of releasing its stored strain

@@ -25,9 +25,11 @@
 /// the leapfrog kinetic energy 1/2 m v(t-dt/2).v(t+dt/2) makes the balance exact for linear
 /// springs. Works are trapezoidal through t.
 ///
-/// Numerical guard: a NaN/Inf in a term's buffer or in the new positions, or a kinetic energy
-/// above energy_blowup_factor x (|initial| + |work| + 1 J), pauses the run (state.pause) and
-/// keeps the last finite configuration. No allocation inside an explicit step() (except the pause
+/// Numerical guard: a NaN/Inf in a term's buffer or in the new positions, a kinetic energy
+/// above energy_blowup_factor x (|initial| + |work| + 1 J), or a runaway (a node faster than
+/// integrator.max_node_speed_m_s, or the nodes' bounding box wider than integrator.max_extent_m,
+/// checked on x(t+dt) before the collision filter or the next step's contact sizes anything by
+/// it) pauses the run (state.pause) and keeps the last committed configuration. No allocation inside an explicit step() (except the pause
 /// message); a backward-Euler step allocates in the sparse LU's factorisation (Eigen).
 /// Threads: IntegratorParams::threads (0 = automatic: 2 above 256 triangles, one per 20,000
 /// triangles beyond 40,000, at most all cores). Below 40,000 triangles any count of 2 or more
@@ -207,9 +209,14 @@ class Simulator {
   void evaluateImplicit(const StepContext& ctx, const Positions& x, const Velocities& v, bool slots, Forces* sum);
   /// Pauses with a diagnostic if the kinetic energy is above the blow-up limit.
   bool kineticGuard(State& state, const EnergyState& e, const Positions& next, double t);
+  /// Pauses with a diagnostic if x(t+dt) = `next` runs away: a node faster than max_speed_m_s_
+  /// over the step h, or a bounding box wider than max_extent_m_ (O(nodes), no allocation).
+  bool runawayGuard(State& state, const Positions& next, double t, double h);
   void pause(State& state, const std::string& reason) const;
 
   std::shared_ptr<const Model> model_;
+  double max_speed_m_s_ = 0.0;          ///< runaway guard: node speed limit [m/s] (infinity: none)
+  double max_extent_m_ = 0.0;           ///< runaway guard: bounding-box side limit [m] (infinity: none)
   StableStepEstimate stable_;
   TimeStepChoice choice_;
   int threads_ = 1;

@@ -166,6 +166,7 @@ ContactModel ContactModel::resolve(const ContactParams& params, const Assembly& 
   }
 
   model.memory_band_m = kMemoryBandFactor * model.thickness_m;
+  model.memory_budget_bytes = params.memory_budget_mb * 1.0e6;
   model.cell_size_m = kCellFactor * std::max(model.mean_edge_m, 2.0 * model.memory_band_m);
   return model;
 }

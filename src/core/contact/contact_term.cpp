@@ -79,6 +79,8 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
   if (parameters_.enabled) checkConfigurationFreeOfContact(parameters_, model.assembly);
 
   list_.setExclusions(contactExclusions(model.assembly, neighbours_));
+  list_.setMemoryBudget(parameters_.memory_budget_bytes);
+  edge_hash_.setMemoryBudget(parameters_.memory_budget_bytes);
   node_mass_ = model.node_mass.size() == num_nodes_ ? model.node_mass : Eigen::VectorXd::Zero(num_nodes_);
   node_stiffness_ = Eigen::VectorXd::Constant(num_nodes_, parameters_.stiffness_n_m);
   const double p_ref = referenceGaugePressure(model.scenario);
@@ -102,6 +104,7 @@ ContactTerm::ContactTerm(const Model& model, const ContactModel& parameters)
     edge_box_lower_.resize(3, edges_.cols());
     edge_box_upper_.resize(3, edges_.cols());
     edge_hash_ = SpatialHash(parameters_.cell_size_m > 0.0 ? parameters_.cell_size_m : 1.0, static_cast<int>(edges_.cols()));
+    edge_hash_.setMemoryBudget(parameters_.memory_budget_bytes);
   }
   scratch_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   edge_scratch_.resize(scratch_.size());

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "inflatable_deployment/core/contact/proximity.hpp"
+#include "inflatable_deployment/core/errors.hpp"
 #include "inflatable_deployment/core/parallel.hpp"
 
 namespace inflatable_deployment {
@@ -202,6 +203,18 @@ void ProximityList::rebuild(const Positions& x, double skin) {
     box_upper_.col(t) = upper;
   }
   hash_.build(box_lower_, box_upper_, num_triangles);
+  {
+    // Budget of the pairs: each node meets at most the boxes of its cell's bucket. Per pair: the
+    // scratch (node, triangle), the list (triangle, kind, gap) and the near list's copy.
+    constexpr double kBytesPerPair = 2 * (sizeof(int) + sizeof(int) + sizeof(char) + sizeof(double));
+    double bound = 0.0;
+    for (int a = 0; a < num_nodes_; ++a) bound += static_cast<double>(hash_.bucketSizeAt(x.col(a)));
+    if (bound * kBytesPerPair > pair_budget_bytes_) {
+      throw NumericalError("contact: the proximity list could take " + toText(bound) + " node-triangle pairs (" +
+                           toText(bound * kBytesPerPair / 1e6) + " MB), above contact.memory_budget_mb = " +
+                           toText(pair_budget_bytes_ / 1e6) + " MB (the mesh has blown up, or the budget is too small for it)");
+    }
+  }
 
   const std::size_t parts = static_cast<std::size_t>(maxRangeParts());
   if (scratch_.size() < parts) {

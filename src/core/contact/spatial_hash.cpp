@@ -89,6 +89,21 @@ void SpatialHash::build(const Eigen::Matrix3Xd& box_lower, const Eigen::Matrix3X
     extent_[d] = static_cast<int>(std::min(cells, kMaxCellsPerAxis));
   }
 
+  // Budget: the entries the boxes would take, from their cell ranges alone (O(boxes)), before
+  // any pass over their cells (a blown-up mesh would otherwise loop and allocate for minutes).
+  {
+    double wanted = 0.0;
+    Eigen::Vector3i lo, hi;
+    for (int b = 0; b < num_boxes; ++b) {
+      if (!cellRange(box_lower.col(b), box_upper.col(b), lo, hi)) continue;
+      wanted += (hi[0] - lo[0] + 1.0) * (hi[1] - lo[1] + 1.0) * (hi[2] - lo[2] + 1.0);
+    }
+    if (wanted * kBytesPerEntry > memory_budget_bytes_) {
+      throw NumericalError("contact: the spatial hash would take " + toText(wanted) + " box-cell entries (" +
+                           toText(wanted * kBytesPerEntry / 1e6) + " MB), above contact.memory_budget_mb = " +
+                           toText(memory_budget_bytes_ / 1e6) + " MB (the mesh has blown up, or the budget is too small for it)");
+    }
+  }
   // Counting pass: entries per bucket.
   const std::size_t num_buckets = bucket_fill_.size();
   std::fill(bucket_start_.begin(), bucket_start_.end(), 0);

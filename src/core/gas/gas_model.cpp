@@ -188,6 +188,7 @@ GasModel buildGasModel(const Scenario& scenario, const Assembly& assembly) {
     valve.mass_flow_kg_s = source.mass_flow_kg_s;
     valve.target_pressure_pa = source.target_pressure_pa;
     valve.initial_open_fraction = source.initial_open_fraction;
+    valve.max_mass_flow_kg_s = source.massFlowLimit(scenario.gas);
     if (!(valve.supply_temperature_k > 0.0)) {
       throw ConfigError(indexedKey("valves", v, "supply_temperature_k"), toText(valve.supply_temperature_k), "> 0");
     }

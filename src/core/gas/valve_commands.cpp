@@ -25,6 +25,12 @@ std::string validateValveCommand(const GasModel& model, const ValveCommand& comm
       if (!(value >= 0.0) || !std::isfinite(value)) {
         return "valve '" + command.valve + "': mass flow " + toText(value) + " kg/s must be finite and >= 0";
       }
+      if (value > valve.max_mass_flow_kg_s) {
+        return "valve '" + command.valve + "': mass flow " + toText(value) + " kg/s above its limit " +
+               toText(valve.max_mass_flow_kg_s) + " kg/s (" +
+               (valve.supply_pressure_pa > 0.0 && valve.area_m2 > 0.0 ? "the choked flow of its supply; " : "") +
+               "valves." + valve.name + ".max_mass_flow_kg_s)";
+      }
       return "";
     case ValveAction::SetTargetPressure:
       if (!(value > 0.0) || !std::isfinite(value)) {
@@ -32,6 +38,10 @@ std::string validateValveCommand(const GasModel& model, const ValveCommand& comm
       }
       if (!(valve.supply_pressure_pa > 0.0) || !(valve.area_m2 > 0.0)) {
         return "valve '" + command.valve + "': regulator mode needs a supply (supply_pressure_pa and area_m2 > 0)";
+      }
+      if (value > valve.supply_pressure_pa) {
+        return "valve '" + command.valve + "': target pressure " + toText(value) + " Pa above its supply pressure " +
+               toText(valve.supply_pressure_pa) + " Pa (valves." + valve.name + ".supply_pressure_pa)";
       }
       return "";
   }

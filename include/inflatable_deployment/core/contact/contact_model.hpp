@@ -103,6 +103,7 @@ struct ContactModel {
   bool impact_zones = true;          ///< the filter's rigid impact-zone fallback
   double memory_band_m = 0.0;        ///< kMemoryBandFactor x h* [m]
   double cell_size_m = 0.0;          ///< spatial hash cell [m]
+  double memory_budget_bytes = 512.0e6;  ///< contact.memory_budget_mb, per proximity structure [bytes]
   bool thickness_derived = false;    ///< h* came from the default rule
   bool stiffness_derived = false;    ///< k came from the default rule
   // What the rules saw in the folded configuration.

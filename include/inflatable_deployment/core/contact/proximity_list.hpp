@@ -137,6 +137,13 @@ class ProximityList {
   bool ensure(const Positions& x, const Positions* x_next, double step_displacement_m);
   /// Drops the list (the next ensure() rebuilds).
   void invalidate() { valid_ = false; }
+  /// Memory a rebuild may take [bytes], for its hash's entries and, apart, for its node-triangle
+  /// pairs (bounded from above by the hash's buckets before they are collected): a rebuild over
+  /// budget throws NumericalError before it allocates. 512 MB each until set.
+  void setMemoryBudget(double bytes) {
+    hash_.setMemoryBudget(bytes);
+    pair_budget_bytes_ = bytes;
+  }
   /// Pairs to leave out of the list from the next rebuild on (sized num_nodes, or empty).
   void setExclusions(const ContactExclusions& exclusions) {
     exclusions_ = exclusions;
@@ -219,6 +226,7 @@ class ProximityList {
   Positions reference_;                  ///< x_ref [m]
   Eigen::Matrix3Xd box_lower_, box_upper_;
   SpatialHash hash_;
+  double pair_budget_bytes_ = 512.0e6;  ///< setMemoryBudget() for the pairs [bytes]
   std::vector<ThreadScratch> scratch_;
   std::vector<int> begin_;               ///< (num_nodes + 1) CSR
   std::vector<int> triangle_;

@@ -28,7 +28,24 @@ class SpatialHash {
 
   /// Rebuilds from `num_boxes` boxes, columns 0 .. num_boxes-1 of box_lower / box_upper
   /// (3 x >= num_boxes) [m]. Boxes with a non-finite corner are skipped.
+  /// Throws NumericalError, before it allocates or fills anything, if the boxes overlap more
+  /// box-cell entries than the memory budget holds (memoryBudget()).
   void build(const Eigen::Matrix3Xd& box_lower, const Eigen::Matrix3Xd& box_upper, int num_boxes);
+
+  /// Memory the entry table may take [bytes] (kBytesPerEntry each); 512 MB until set.
+  void setMemoryBudget(double bytes) { memory_budget_bytes_ = bytes; }
+  double memoryBudget() const { return memory_budget_bytes_; }
+  /// Bytes of one box-cell entry (key and box).
+  static constexpr double kBytesPerEntry = sizeof(std::uint64_t) + sizeof(int);
+
+  /// Entries of the bucket of the cell that contains p (an upper bound of the boxes
+  /// forEachBoxAt(p) visits; 0 outside the grid).
+  std::size_t bucketSizeAt(const Vec3& p) const {
+    std::uint64_t key = 0;
+    if (!cellKey(p, key)) return 0;
+    const std::size_t bucket = bucketOf(key);
+    return static_cast<std::size_t>(bucket_start_[bucket + 1] - bucket_start_[bucket]);
+  }
 
   /// Calls visit(box) for each box inserted in the cell that contains p, each exactly once.
   template <typename Visitor>
@@ -65,6 +82,7 @@ class SpatialHash {
 
  private:
   bool cellKey(const Vec3& p, std::uint64_t& key) const;
+  double memory_budget_bytes_ = 512.0e6;
   std::uint64_t keyOf(int ix, int iy, int iz) const {
     return static_cast<std::uint64_t>(ix) +
            static_cast<std::uint64_t>(extent_[0]) *

@@ -10,6 +10,7 @@
 /// name throws ConfigError naming the key, e.g. "passages[0].from".
 
 #include <Eigen/Geometry>  // cross products
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "inflatable_deployment/core/assembly.hpp"
 #include "inflatable_deployment/core/gas/orifice.hpp"
 #include "inflatable_deployment/core/scenario.hpp"
+
 #include "inflatable_deployment/core/state.hpp"
 #include "inflatable_deployment/core/types.hpp"
 
@@ -82,6 +84,9 @@ struct GasValve {
   double mass_flow_kg_s = 0.0;            ///< initial setpoint of MassFlow mode [kg/s]
   double target_pressure_pa = 0.0;        ///< initial regulator target [Pa]
   double initial_open_fraction = 0.0;     ///< [0, 1]
+  /// Largest mass-flow setpoint a command may set [kg/s]: buildGasModel() sets
+  /// ValveParams::massFlowLimit(); unlimited in a model built by hand.
+  double max_mass_flow_kg_s = std::numeric_limits<double>::infinity();
 };
 
 /// A vent: an orifice between a compartment and the ambient (both directions; inflow at the

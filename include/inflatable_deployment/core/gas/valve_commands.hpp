@@ -43,7 +43,9 @@ struct ValveCommand {
 
 /// "" if the command is valid for this model, otherwise a one-line message saying why not
 /// (unknown valve, negative or non-finite flow, fraction outside [0, 1], non-positive pressure,
-/// regulator without a supply).
+/// regulator without a supply), or one beyond the valve's physical limits: a mass flow above
+/// GasValve::max_mass_flow_kg_s (the supply's choked flow, or the declared limit), a target
+/// pressure above the supply pressure.
 std::string validateValveCommand(const GasModel& model, const ValveCommand& command);
 
 /// Validates and applies the command to the valve settings of `state`. Returns false (and the
