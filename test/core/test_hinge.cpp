@@ -225,3 +225,125 @@ TEST(HingeTerm, StraightTubeCarriesNoMoment) {
   EXPECT_NEAR(state.hinge_deflection_rad[0], 0.0, 1e-7);
   EXPECT_LT(state.hinge_moment_nm[0], 1e-6 * kPi * 3e4 * std::pow(kR, 3));
 }
+
+namespace {
+// Eq 11 written out (METHOD.md 5), independently of hingeMoment(): dp [Pa], r [m], theta [rad].
+double eq11Moment(double dp, double r, double theta) {
+  return kPi * dp * r * r * r * (1.0 - std::exp(-kC * kE * kT / (dp * r) * std::tan(theta / 2.0)));
+}
+
+// What the hinge_ring distribution applied: per part (segment a, segment b, the crease ring) the
+// net force and the torque about the pivot (the crease ring's centroid).
+struct RingSplit {
+  Vec3 pivot = Vec3::Zero();
+  Vec3 force_a = Vec3::Zero(), force_b = Vec3::Zero(), force_ring = Vec3::Zero();
+  Vec3 torque_a = Vec3::Zero(), torque_b = Vec3::Zero(), torque_ring = Vec3::Zero();
+  double largest = 0.0;  // largest nodal force component [N]
+};
+
+RingSplit splitRingForces(const Hinge& hinge, const Positions& x, const Forces& f) {
+  RingSplit s;
+  for (int n : hinge.ring) s.pivot += x.col(n);
+  s.pivot /= static_cast<double>(hinge.ring.size());
+  for (int i : hinge.nodes_a) s.force_a += f.col(i);
+  for (int i : hinge.nodes_b) s.force_b += f.col(i);
+  for (int i : hinge.ring) s.force_ring += f.col(i);
+  s.torque_a = netTorque(f, x, hinge.nodes_a, s.pivot);
+  s.torque_b = netTorque(f, x, hinge.nodes_b, s.pivot);
+  s.torque_ring = netTorque(f, x, hinge.ring, s.pivot);
+  s.largest = f.cwiseAbs().maxCoeff();
+  return s;
+}
+}  // namespace
+
+// The hinge_ring distribution on a folded tube, at a deflection where Eq 11 saturates (140 deg)
+// and at one where it does not (0.2 deg: exponent 0.73): the forces sum to zero; segment a's
+// forces have the moment +M about the fold line through the crease ring's centroid along
+// n = a x b (b's -M), with no moment across it; the crease ring's reactions have none (equal
+// shares on a ring whose centroid is the pivot); each segment's forces are the rigid rotation
+// about the pivot (f_i perpendicular to x_i - p). M from Eq 11 written out, with the deflection
+// of the construction. Round-off tolerances (1e-12 of the forces' scale): everything is exact
+// arithmetic on O(10) nodes.
+TEST(HingeTerm, RingDistributionBalancesAndCarriesTheEq11MomentAboutTheFoldLine) {
+  const double ambient = 1030.0;
+  for (double included_deg : {40.0, 179.8}) {
+    Model model = foldedTube(included_deg, 12, 5);
+    HingeTerm term(model, HingeTorqueDistribution::HingeRing);
+    State state;
+    state.node_position = model.assembly.folded;
+    state.compartment_pressure = {ambient + 12e3, ambient + 2e3};
+    StepContext ctx{model, state, 0.0, 1e-6};
+    Forces f = Forces::Zero(3, model.numNodes());
+    term.compute(ctx, f);
+    const double theta = degToRad(180.0 - included_deg);
+    const double moment = eq11Moment(7e3, kR, theta);
+    EXPECT_NEAR(state.hinge_moment_nm[0], moment, 1e-12 * moment) << included_deg;
+    if (included_deg > 90.0) {
+      EXPECT_LT(moment, 0.95 * kPi * 7e3 * std::pow(kR, 3));  // not saturated: the exponential matters
+    }
+    const Hinge& hinge = model.assembly.hinges[0];
+    const Positions& x = state.node_position;
+    // The fold line's direction from the construction: segment b is turned about +y, so
+    // n = a x b = z x (R_y z) is +y.
+    const Vec3 n = Vec3::UnitY();
+    const RingSplit s = splitRingForces(hinge, x, f);
+    const double tol_force = 1e-12 * s.largest * model.numNodes();
+    const double tol_torque = 1e-12 * moment;
+    EXPECT_LT(f.rowwise().sum().norm(), tol_force);
+    EXPECT_NEAR(s.torque_a.dot(n), moment, tol_torque);
+    EXPECT_NEAR(s.torque_b.dot(n), -moment, tol_torque);
+    EXPECT_LT((s.torque_a - moment * n).norm(), tol_torque);
+    EXPECT_LT((s.torque_b + moment * n).norm(), tol_torque);
+    EXPECT_LT(s.torque_ring.norm(), 1e-12 * s.largest * kR * hinge.ring.size());
+    // The ring takes the segments' net forces back (so the distribution is not the segment-COM one).
+    EXPECT_GT(s.force_a.norm(), 1e-3 * s.largest);
+    EXPECT_LT((s.force_ring + s.force_a + s.force_b).norm(), tol_force);
+    // Rigid rotation of each segment about the pivot.
+    for (const IndexList* part : {&hinge.nodes_a, &hinge.nodes_b}) {
+      for (int i : *part) {
+        const Vec3 r = Vec3(x.col(i)) - s.pivot;
+        EXPECT_LT(std::abs(Vec3(f.col(i)).dot(r)), 1e-12 * s.largest * r.norm()) << "node " << i;
+      }
+    }
+    // The moment opens the fold: a small step along the forces raises the included angle.
+    const Positions moved = x + 1e-9 * f / s.largest;
+    EXPECT_GT(hingeGeometry(hinge, moved).included_rad, state.hinge_included_angle_rad[0]) << included_deg;
+  }
+}
+
+// hinge.hpp's clamp: dp = max(mean of the two compartments' gauge pressures, 0). One compartment
+// below ambient lowers the mean (it is not clamped by itself: the mean of the clamped gauges
+// would give 5 kPa here, not 4 kPa); a negative mean gives no moment and no force, with either
+// distribution.
+TEST(HingeTerm, GaugeBelowAmbientIsClampedAfterTheMean) {
+  const double ambient = 1030.0;
+  Model model = foldedTube(179.8, 12, 5);
+  const double theta = degToRad(0.2);
+  for (HingeTorqueDistribution distribution :
+       {HingeTorqueDistribution::HingeRing, HingeTorqueDistribution::SegmentCentreOfMass}) {
+    HingeTerm term(model, distribution);
+    State state;
+    state.node_position = model.assembly.folded;
+    StepContext ctx{model, state, 0.0, 1e-6};
+    // One compartment 2 kPa below ambient, the other 10 kPa above: dp = 4 kPa.
+    state.compartment_pressure = {ambient - 2e3, ambient + 10e3};
+    Forces f = Forces::Zero(3, model.numNodes());
+    term.compute(ctx, f);
+    const double expected = eq11Moment(4e3, kR, theta);
+    EXPECT_NEAR(state.hinge_moment_nm[0], expected, 1e-12 * expected);
+    EXPECT_GT(std::abs(state.hinge_moment_nm[0] - eq11Moment(5e3, kR, theta)), 1e-3 * expected);
+    EXPECT_GT(f.cwiseAbs().maxCoeff(), 0.0);
+    // Mean below ambient (-3 kPa): clamped to 0, no moment and no forces.
+    state.compartment_pressure = {ambient - 8e3, ambient + 2e3};
+    f.setZero();
+    term.compute(ctx, f);
+    EXPECT_EQ(state.hinge_moment_nm[0], 0.0);
+    EXPECT_EQ(f.cwiseAbs().maxCoeff(), 0.0);
+    // Both below ambient: the same.
+    state.compartment_pressure = {ambient - 1.0, ambient - 1.0};
+    f.setZero();
+    term.compute(ctx, f);
+    EXPECT_EQ(state.hinge_moment_nm[0], 0.0);
+    EXPECT_EQ(f.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
