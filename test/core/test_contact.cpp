@@ -213,30 +213,50 @@ TEST(ContactDynamics, NodeApproachingFromEitherSideStopsAtAboutHStarAndNeverCros
   }
 }
 
-TEST(ContactDynamics, DampingRemovesEnergyAndConservesMomentum) {
+TEST(ContactDynamics, DampingGivesTheSpringDashpotRestitutionAndConservesMomentum) {
+  // A 1 kg node dropped at 0.5 m/s onto the centroid of a free triangle of three 1 kg nodes,
+  // penalty k = 100 N/m and contact damping c = 2 zeta sqrt(k m_node) (contact_model.hpp) with
+  // zeta = 0.5. In the relative coordinate g (node minus the triangle's centroid) the reduced mass
+  // is mu = 1 x 3 / (1 + 3) = 3/4 kg, so g obeys mu g'' + c g' + k (g - h*) = 0 while g < h*: a
+  // linear spring-dashpot whose damping ratio is zeta_eff = c / (2 sqrt(k mu)) = zeta sqrt(m_node /
+  // mu) = 0.577. Contact starts and ends at g = h* (the damping acts only on active contacts), so
+  // the restitution is the half-period closed form e = exp(-zeta_eff pi / sqrt(1 - zeta_eff^2)) =
+  // 0.108.
   const Assembly a = nodeAndTriangle(Vec3(1.0 / 3.0, 1.0 / 3.0, 0.3));
   Model model = makeModel(a, 1.0);
-  ContactModel p = givenParameters(a, 0.1, 100.0);
-  p.damping_ratio = 0.5;
+  const double thickness = 0.1, stiffness = 100.0, zeta = 0.5, speed = 0.5;
+  ContactModel p = givenParameters(a, thickness, stiffness);
+  p.damping_ratio = zeta;
   ContactTerm term(model, p);
   ContactDampingTerm damping(term);
   Positions x = a.folded;
   Velocities v = Velocities::Zero(3, 4);
-  v(2, 3) = -0.5;
+  v(2, 3) = -speed;
   ContactDiagnostics d;
   const double dt = 1e-3;
   Forces f = Forces::Zero(3, 4);
+  bool touched = false;
   for (int step = 0; step < 2000; ++step) {
     f.setZero();
     term.evaluate(x, f, d);
     damping.evaluate(v, f);
+    touched = touched || d.active_contacts > 0;
     v += dt * f;
     x += dt * v;
-    ASSERT_LT(std::abs(v.rowwise().sum().z() + 0.5), 1e-12);
+    ASSERT_LT(std::abs(v.rowwise().sum().z() + speed), 1e-12);  // momentum, to round-off
   }
-  // Restitution below 1: the relative separation speed is smaller than the approach speed.
-  EXPECT_LT(v(2, 3) - v(2, 0), 0.5 * 0.8);
-  EXPECT_GT(v(2, 3) - v(2, 0), 0.0);
+  ASSERT_TRUE(touched);
+  ASSERT_EQ(d.active_contacts, 0) << "still in contact after 2 s (the contact lasts pi / omega_d = 0.33 s)";
+  const double mu = 1.0 * 3.0 / 4.0;
+  const double zeta_eff = zeta * std::sqrt(1.0 / mu);
+  const double restitution = std::exp(-zeta_eff * kPi / std::sqrt(1.0 - zeta_eff * zeta_eff));
+  const double separation = v(2, 3) - v.block(2, 0, 1, 3).mean();
+  // Semi-implicit Euler at omega dt = sqrt(k / mu) dt = 0.012: its first-order error in the decay
+  // exponent (zeta_eff omega dt ~ 0.7 %) and the contact's start and end resolved to a step
+  // (v dt / (v / omega) ~ 1 % of the contact) keep it within a few per cent; measured 1.6 % low.
+  // A damping that used the reduced mass instead of the node's (zeta_eff = 0.5) gives 0.163.
+  EXPECT_NEAR(separation / speed, restitution, 0.03 * restitution);
+  std::printf("restitution %.5f, spring-dashpot closed form %.5f\n", separation / speed, restitution);
 }
 
 TEST(ContactParameters, DefaultsFromTheFoldedMeshAndMaterial) {
@@ -565,30 +585,54 @@ TEST(Contact, BackwardEulerStepsCapThePenaltyAtTheStepsStableStiffness) {
   EXPECT_EQ(term.nodeStiffness(probe), stiffness);
 }
 
-// The node-triangle pass's pre-test computes n . x_a - n . x_i (the plane offset of the step) where
-// the exact test computes n . (x_a - x_i); ContactTerm widens the pre-test by 16 eps max |x|_1 so
-// that it rejects only pairs the exact test rejects. The bound it relies on, |difference| <=
-// 8 eps (|x_a|_1 + |x_i|_1), checked with the same expressions on triangles up to 10 km from the
-// origin and nodes within a few band widths of their planes (the cancellation the bound is for).
-TEST(ContactProximity, PlaneOffsetFormStaysWithinItsRoundOffBound) {
+// The node-triangle pass's pre-test computes the plane distance in offset form, n . x_a - n . x_i,
+// where the exact test computes n . (x_a - x_i); ContactTerm widens the pre-test by its round-off
+// bound (16 eps max |x|_1) so that it rejects only pairs the exact test rejects. A triangle up to
+// 10 km from the origin and a node over its footprint at a distance within a few round-off units
+// of the memory band's edge: ContactTerm's remembered pairs must be exactly those the exact test
+// (nodeTriangleProximity: |h| < band, inside the memory footprint) accepts. The same samples
+// with the unwidened pre-test would lose pairs (counted here, and required to be many), so the
+// check fails if the widening goes.
+TEST(ContactProximity, PlaneOffsetPreTestLosesNoPairFarFromTheOrigin) {
+  const Assembly a = nodeAndTriangle(Vec3(0.2, 0.3, 1.0));
+  const Model model = makeModel(a, 1.0);
+  const ContactModel c = givenParameters(a, 0.01, 10.0);
+  const double band = c.memory_band_m, eps = std::numeric_limits<double>::epsilon();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const double eps = std::numeric_limits<double>::epsilon();
-  double worst = 0.0;
-  for (int sample = 0; sample < 200000; ++sample) {
+  int accepted = 0, rejected = 0, lost_unwidened = 0;
+  std::vector<std::pair<int, int>> pairs;
+  for (int sample = 0; sample < 20000; ++sample) {
     const double scale = std::pow(10.0, 4.0 * (0.5 * unit(rng) + 0.5));  // 1 m .. 10 km from the origin
-    const Vec3 a = scale * Vec3(unit(rng), unit(rng), unit(rng));
-    const Vec3 b = a + Vec3(unit(rng), unit(rng), unit(rng)), c = a + Vec3(unit(rng), unit(rng), unit(rng));
-    const Vec3 area_normal = (b - a).cross(c - a);
+    Positions x(3, 4);
+    const Vec3 origin = scale * Vec3(unit(rng), unit(rng), unit(rng));
+    x.col(0) = origin;
+    x.col(1) = origin + Vec3(1.0, 0.1 * unit(rng), 0.1 * unit(rng));
+    x.col(2) = origin + Vec3(0.1 * unit(rng), 1.0, 0.1 * unit(rng));
+    const Vec3 area_normal = (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0));
     const Vec3 normal = area_normal / area_normal.norm();
-    const Vec3 x_a = a + 0.3 * Vec3(unit(rng), unit(rng), unit(rng)) + 1e-4 * unit(rng) * normal;
-    Eigen::Vector4d plane;
-    plane << normal, normal.dot(a);
-    const double offset_form = plane[0] * x_a[0] + plane[1] * x_a[1] + plane[2] * x_a[2] - plane[3];
-    const double exact_form = normal.dot(x_a - a);
-    const double bound = 8.0 * eps * (x_a.lpNorm<1>() + a.lpNorm<1>());
-    ASSERT_LE(std::abs(offset_form - exact_form), bound) << "sample " << sample << " at " << scale << " m";
-    worst = std::max(worst, std::abs(offset_form - exact_form) / bound);
+    // Over the footprint's interior, at the band's edge give or take 8 eps |x|_1.
+    const double distance = band + 8.0 * eps * origin.lpNorm<1>() * unit(rng);
+    x.col(3) = x.col(0) + 0.25 * (x.col(1) - x.col(0)) + 0.25 * (x.col(2) - x.col(0)) + distance * normal;
+    // A fresh term per sample: its proximity list sizes its skin from the last step's motion,
+    // and the samples are kilometres apart.
+    ContactTerm term(model, c);
+    Forces f = Forces::Zero(3, 4);
+    ContactDiagnostics d;
+    term.evaluate(x, f, d);
+    term.candidatePairs(pairs);
+    NodeTriangleProximity q;
+    ASSERT_TRUE(nodeTriangleProximity(x.col(3), x.col(0), x.col(1), x.col(2), q));
+    const bool exact = std::abs(q.signed_distance) < band && q.insideFootprint(ContactModel::kMemoryFootprintTolerance);
+    const std::vector<std::pair<int, int>> expected = exact ? std::vector<std::pair<int, int>>{{3, 0}} : std::vector<std::pair<int, int>>{};
+    ASSERT_EQ(pairs, expected) << "sample " << sample << " at " << scale << " m, h - band = " << q.signed_distance - band;
+    (exact ? accepted : rejected) += 1;
+    // The pre-test's own expression, without the widening.
+    const double offset_form = normal[0] * x(0, 3) + normal[1] * x(1, 3) + normal[2] * x(2, 3) - normal.dot(x.col(0));
+    if (exact && !(std::abs(offset_form) < band)) ++lost_unwidened;
   }
-  std::printf("plane offset form: largest difference %.3g of its bound\n", worst);
+  std::printf("band edge: %d pairs accepted, %d rejected; the unwidened pre-test would lose %d\n", accepted, rejected, lost_unwidened);
+  EXPECT_GT(accepted, 1000);
+  EXPECT_GT(rejected, 1000);
+  EXPECT_GT(lost_unwidened, 10);
 }

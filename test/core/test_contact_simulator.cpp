@@ -1,10 +1,12 @@
 /// Self-contact inside the real Simulator (simulator.hpp): a Kapton sheet falls under gravity
 /// onto a fixed one with the default contact parameters (h* and k derived), membrane from
-/// buildModel. It comes to rest about h* above, never crosses, and the energy balance with the
+/// buildModel. It settles at the static gap h* - M g / (N k), never crosses, and the energy balance with the
 /// contact potential booked as potential holds.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <memory>
 
 #include "inflatable_deployment/core/contact/contact_term.hpp"
@@ -15,7 +17,7 @@
 using namespace inflatable_deployment::core;
 using namespace inflatable_deployment::core::contact;
 
-TEST(ContactSimulator, SheetFallsOntoAFixedSheetAndRestsAboutHStarAbove) {
+TEST(ContactSimulator, SheetFallsOntoAFixedSheetAndSettlesAtTheStaticGap) {
   const double spacing = 0.05, gap = 0.02;
   const int n = 8;
   Assembly a = contact_test::emptyAssembly();
@@ -42,11 +44,15 @@ TEST(ContactSimulator, SheetFallsOntoAFixedSheetAndRestsAboutHStarAbove) {
   const double thickness = contact->parameters().thickness_m;
   EXPECT_NEAR(thickness, 0.5 * gap, 1e-12);  // derived: half the folded layer spacing
 
+  // 1 s: the sheet bounces on the stiff, undamped penalty and the air (mass) damping settles it;
+  // at 0.25 s it is still up to 0.12 mm above h* with 2e-3 of the fall's energy left as motion,
+  // from 0.6 s on it chatters at about 1e-9 J.
+  const double duration = 1.0;
   State state;
   sim.reset(state);
   double min_gap = 1e9, worst_balance = 0.0;
   int max_active = 0;
-  while (state.time_s < 0.25 && sim.step(state)) {
+  while (state.time_s < duration && sim.step(state)) {
     if (state.contact.candidate_pairs > 0) min_gap = std::min(min_gap, state.contact.min_gap_m);
     max_active = std::max(max_active, state.contact.active_contacts);
     ASSERT_EQ(state.contact.crossings, 0) << "t = " << state.time_s;
@@ -56,16 +62,35 @@ TEST(ContactSimulator, SheetFallsOntoAFixedSheetAndRestsAboutHStarAbove) {
   EXPECT_EQ(state.contact.total_crossings, 0);
   EXPECT_GT(max_active, 20);
   EXPECT_GT(min_gap, 0.3 * thickness);
-  // Resting: weight per pair m g << k h*, so the gap is h* less a little.
-  const Eigen::RowVectorXd z = state.node_position.block(2, n * n, 1, (n - 2) * (n - 2));
-  EXPECT_GT(z.minCoeff(), 0.8 * thickness);
-  EXPECT_LT(z.maxCoeff(), 1.2 * thickness);
+  // Resting (statics): the upper sheet's weight M g is carried by its active contacts, each
+  // k (h* - gap), so the gap is h* - M g / (N k) for N contacts of stiffness k; here M g / (N k)
+  // is about 1e-8 m (1e-6 h*), far below what the settling leaves.
+  const int first_upper = n * n, num_upper = (n - 2) * (n - 2);
+  double upper_mass = 0.0;
+  for (int k = first_upper; k < first_upper + num_upper; ++k) upper_mass += model->node_mass(k);
+  const double weight = -scenario.gravity.acceleration_m_s2[2] * upper_mass;
+  double stiffness = 1e300;
+  for (int k = first_upper; k < first_upper + num_upper; ++k) stiffness = std::min(stiffness, contact->nodeStiffness(k));
+  EXPECT_GT(state.contact.active_contacts, num_upper / 2);  // resting on its contacts, not in flight
+  const double statics = thickness - weight / (std::max(1, state.contact.active_contacts) * stiffness);
+  const Eigen::RowVectorXd z = state.node_position.block(2, first_upper, 1, num_upper);
+  // Not bouncing: the motion left is below 1e-5 of the fall's potential energy M g (gap - h*)
+  // (measured 6e-10 J, 6e-7 of it; 2e-3 at 0.25 s). The sheet's centre of mass then lies within
+  // K / (M g) = 1e-7 m of its rest (below 1e-5 h*; asserted 1e-4 h*), and every node, still
+  // chattering on and off its contact, within 1e-3 h* (measured 6.4e-6 m = 6.4e-4 h*; a sheet
+  // still bouncing, as at 0.25 s, is 1.2e-2 h* above).
+  const double fall = weight * (gap - thickness);
+  EXPECT_LT(state.energy.kinetic, 1e-5 * fall);
+  EXPECT_NEAR(z.mean(), statics, 1e-4 * thickness);
+  EXPECT_LT((z.array() - statics).abs().maxCoeff(), 1e-3 * thickness);
   EXPECT_GT(state.energy.contact, 0.0);
   // Contact at k = E t on a node of mass m: omega dt = sqrt(k / m) dt ~ 0.5 at the membrane's
   // stable step (stable, < 2), so the central-difference energy error during impacts is of the
   // order of (omega dt)^2 / 8 ~ 3 % (measured 2.4 %), and the books close again at rest.
   EXPECT_LT(worst_balance, 0.05);
   EXPECT_LT(state.energy.balance_relative_error, 0.01);
-  std::printf("h* %.4g m, k %.4g N/m, dt %.3g s, min gap %.4g m, mean rest gap %.5g m, worst balance error %.3g, final %.3g\n",
-              thickness, contact->parameters().stiffness_n_m, sim.timeStep().step_s, min_gap, z.mean(), worst_balance, state.energy.balance_relative_error);
+  std::printf("h* %.4g m, k %.4g N/m, dt %.3g s, min gap %.4g m, rest gap - statics %.3g .. %.3g m (h* - statics %.3g m), "
+              "kinetic %.3g J of the fall's %.3g J, worst balance error %.3g, final %.3g\n",
+              thickness, stiffness, sim.timeStep().step_s, min_gap, z.minCoeff() - statics, z.maxCoeff() - statics, thickness - statics,
+              state.energy.kinetic, fall, worst_balance, state.energy.balance_relative_error);
 }

@@ -196,33 +196,81 @@ TEST(Implicit, BarStiffnessIsTheDerivativeOfTheBarForce) {
   }
 }
 
-TEST(Implicit, NumericalDampingIsBookedExactly) {
-  // An undamped pre-stressed sheet released from a bump: backward Euler damps its vibration
-  // (the energy falls), and the books name the loss: strain + kinetic + numerical damping stays
-  // the initial energy to the Newton tolerance (1e-6 relative residuals: bound 1e-6).
+TEST(Implicit, NumericalDampingIsBookedExactlyAndMatchesTheLinearModes) {
+  // An undamped pre-stressed sheet released from rest from a small bump: backward Euler damps its
+  // vibration, and the books name the loss: strain + kinetic + numerical damping stays the initial
+  // energy to the Newton tolerance (1e-6 relative residuals: bound 1e-6). The loss itself against
+  // an independent estimate: for the linear system M u'' + K u = 0 (K the dense stiffness of the
+  // out-of-plane motion about the flat pre-stressed sheet, by central differences of the
+  // membrane forces), backward Euler maps each mode's (omega q, q') by a rotation over
+  // sqrt(1 + (omega h)^2), so its energy falls by 1 / (1 + (omega h)^2) per step and after k steps
+  // the dissipation is sum_i E_i (1 - (1 + omega_i^2 h^2)^-k), E_i = omega_i^2 q_i^2 / 2.
   Scenario s = filmScenario();
   s.membrane.wrinkling = false;  // a smooth force law
   const int n = 8;
-  const Assembly a = prestretchedSheet(s, n, 1.005, 1e-3);
+  // A 10 um bump (slope 3e-4): the extra strain it adds, ~ slope^2 / 4 = 2.5e-8, is 5e-6 of the
+  // 0.5 % pre-strain, so the motion is linear to that order.
+  const double bump = 1e-5;
+  const Assembly a = prestretchedSheet(s, n, 1.005, bump);
   s.integrator.scheme = "implicit";
   s.integrator.implicit_tolerance = 1e-9;
   s.integrator.implicit_time_step_s = 10.0 * explicitStep(s, a);
   auto model = std::make_shared<const Model>(buildModel(s, a));
+
+  // Dense out-of-plane stiffness of the free nodes about the flat sheet, mass-scaled.
+  std::vector<int> free_nodes;
+  for (int k = 0; k < model->numNodes(); ++k)
+    if (!model->node_fixed[static_cast<size_t>(k)]) free_nodes.push_back(k);
+  const int m = static_cast<int>(free_nodes.size());
+  Positions flat = a.folded;
+  flat.row(2).setZero();
+  MembraneTerm membrane(*model);
+  Eigen::MatrixXd scaled(m, m);
+  const double dz = 1e-7;
+  for (int c = 0; c < m; ++c) {
+    Positions xp = flat, xm = flat;
+    xp(2, free_nodes[static_cast<size_t>(c)]) += dz;
+    xm(2, free_nodes[static_cast<size_t>(c)]) -= dz;
+    Forces fp = Forces::Zero(3, model->numNodes()), fm = Forces::Zero(3, model->numNodes());
+    membrane.computeForces(*model, xp, fp);
+    membrane.computeForces(*model, xm, fm);
+    for (int r = 0; r < m; ++r) {
+      const int i = free_nodes[static_cast<size_t>(r)], j = free_nodes[static_cast<size_t>(c)];
+      scaled(r, c) = -(fp(2, i) - fm(2, i)) / (2.0 * dz) / std::sqrt(model->node_mass(i) * model->node_mass(j));
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> modes(0.5 * (scaled + scaled.transpose()));
+  Eigen::VectorXd u(m);
+  for (int r = 0; r < m; ++r) u(r) = std::sqrt(model->node_mass(free_nodes[static_cast<size_t>(r)])) * a.folded(2, free_nodes[static_cast<size_t>(r)]);
+  const Eigen::VectorXd q = modes.eigenvectors().transpose() * u;
+  const Eigen::VectorXd omega2 = modes.eigenvalues();
+  ASSERT_GT(omega2.minCoeff(), 0.0);
+
   Simulator sim(model);
+  const double h = sim.implicitTimeStep();
   State state;
   sim.reset(state);
-  double worst = 0.0, first_total = 0.0;
-  for (int k = 0; k < 300; ++k) {
+  double worst = 0.0, first_total = 0.0, worst_modes = 0.0, vibration = 0.0;
+  for (int i = 0; i < m; ++i) vibration += 0.5 * omega2(i) * q(i) * q(i);
+  for (int k = 1; k <= 300; ++k) {
     ASSERT_TRUE(sim.step(state)) << state.pause.reason;
     const EnergyState& e = state.energy;
-    if (k == 0) first_total = e.initial;
+    if (k == 1) first_total = e.initial;
     worst = std::max(worst, e.balance_relative_error);
+    double predicted = 0.0;
+    for (int i = 0; i < m; ++i) predicted += 0.5 * omega2(i) * q(i) * q(i) * (1.0 - std::pow(1.0 + omega2(i) * h * h, -k));
+    worst_modes = std::max(worst_modes, std::abs(e.numerical_dissipated - predicted) / vibration);
   }
   const EnergyState& e = state.energy;
-  std::printf("initial %.6e J: now kinetic %.3e + strain %.6e, numerical damping %.3e J, worst balance %.2e\n", first_total, e.kinetic,
-              e.strain, e.numerical_dissipated, worst);
+  std::printf("initial %.6e J (vibration %.4e J, fundamental omega h = %.3f): now kinetic %.3e + strain %.6e, numerical damping %.4e J, "
+              "worst balance %.2e, worst |D - modal D| %.2e of the vibration\n",
+              first_total, vibration, std::sqrt(omega2.minCoeff()) * h, e.kinetic, e.strain, e.numerical_dissipated, worst, worst_modes);
   EXPECT_EQ(e.dissipated, e.numerical_dissipated);  // no other damping in this model
-  EXPECT_GT(e.numerical_dissipated, 0.1 * (first_total - e.strain - e.kinetic + e.numerical_dissipated));
+  // Against the modal estimate, step by step: the linearisation (5e-6), the difference
+  // stiffness (round-off of 1e-7 m differences, ~1e-8 relative) and the Newton tolerance (1e-9)
+  // leave the loss within 1e-4 of the vibration energy (measured 2.4e-6); predicting one step
+  // more (an extra factor 1 / (1 + (omega h)^2), omega h = 0.25 for the fundamental) is 5.5e-2 off.
+  EXPECT_LT(worst_modes, 1e-4);
   EXPECT_LT(e.kinetic + e.strain, first_total);
   EXPECT_NEAR(e.kinetic + e.strain + e.numerical_dissipated, first_total, 1e-6 * first_total);
   EXPECT_LT(worst, 1e-6);
