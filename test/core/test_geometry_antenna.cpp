@@ -12,6 +12,7 @@
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/session.hpp"
 #include "member_fixtures.hpp"
+#include "test_a_fold_angles.hpp"
 
 using namespace inflatable_deployment::core;
 
@@ -165,11 +166,25 @@ TEST(GeometryAntenna, ClosedCompartmentsAndJoints) {
       EXPECT_NEAR(v, torus_side, 1e-12) << comp.name;
     }
   }
-  // Hinges: tubes folded back (small included angle), torus hinges at the zigzag vertices.
+  // Hinges. Torus hinges at the zigzag vertices: the Eqs 2-6 polygon's vertex angle (58.85 deg,
+  // test_a_fold_angles.hpp), to round-off. Tube hinges: folded back (an acute included angle); at
+  // paper resolution every interior tube ring is a crease moved off the fold polyline, so their
+  // ring-centroid measure has no closed form here (the polyline's is checked on the refined
+  // Z-fold in test_geometry_members.cpp).
+  const double torus_angle = fold_angles::torusZigzagIncludedAngleDeg(3.625, 24, 1.8);
+  int torus_hinges = 0, tube_hinges = 0;
   for (const Hinge& h : a.hinges) {
-    EXPECT_GT(h.initial_included_angle_deg, 0.0);
-    EXPECT_LT(h.initial_included_angle_deg, 90.0) << h.name;
+    if (a.members[static_cast<size_t>(h.member)].type == MemberType::Torus) {
+      EXPECT_NEAR(h.initial_included_angle_deg, torus_angle, 1e-9) << h.name;
+      ++torus_hinges;
+    } else {
+      EXPECT_GT(h.initial_included_angle_deg, 0.0) << h.name;
+      EXPECT_LT(h.initial_included_angle_deg, 90.0) << h.name;
+      ++tube_hinges;
+    }
   }
+  EXPECT_EQ(torus_hinges, 24);
+  EXPECT_EQ(tube_hinges, 9);
   // Joint frames: base and torus joint of every tube.
   for (const char* name : {"tube_1_base", "tube_2_torus", "tube_3_base"}) {
     bool found = false;

@@ -16,6 +16,7 @@
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 #include "config_error_fixtures.hpp"
 #include "member_fixtures.hpp"
+#include "test_a_fold_angles.hpp"
 
 using namespace inflatable_deployment::core;
 
@@ -115,8 +116,33 @@ TEST(GeometryTube, ZFoldAndRingConstraint) {
   EXPECT_EQ(a.caps.size(), 5u);
   const double prism = 0.5 * 12 * 0.012 * 0.012 * std::sin(2.0 * kPi / 12) * 0.05;
   expectClosedVolumes(a, {prism, prism, prism, prism});
-  // Segment 0 stays on the axis, the others tilt by asin(pitch / L_s): folded well past 90 deg.
-  for (const Hinge& h : a.hinges) EXPECT_LT(h.initial_included_angle_deg, 100.0);
+  // Segment 0 stays on the axis, the others tilt by gamma = asin(pitch / L_s) from it, alternately
+  // down and up (pitch = FoldOptions::zfold_pitch_ratio x R1 = 3 x 12 mm, L_s = 50 mm: gamma =
+  // 46.05 deg): the included angle between segments 0 and 1 is gamma, between the tilted ones
+  // 2 gamma. Measured from the folded mesh: each segment's axis through the centroids of its
+  // first and last non-crease rings (Eq 1 sections centred on the fold polyline), to round-off.
+  const double gamma = radToDeg(std::asin(3.0 * 0.012 / 0.05));
+  const int per = 20 / 4;
+  auto ringCentroid = [&](int ring) {
+    Vec3 c = Vec3::Zero();
+    for (int id : a.members[0].rings[static_cast<size_t>(ring)]) c += a.folded.col(id);
+    return Vec3(c / static_cast<double>(a.members[0].rings[static_cast<size_t>(ring)].size()));
+  };
+  for (int s = 1; s < 4; ++s) {
+    const Vec3 along_a = (ringCentroid(s * per - 1) - ringCentroid((s - 1) * per + 1)).normalized();
+    const Vec3 along_b = (ringCentroid(s * per + per - 1) - ringCentroid(s * per + 1)).normalized();
+    const double measured = radToDeg(std::acos(-along_a.dot(along_b)));
+    const double expected = s == 1 ? gamma : 2.0 * gamma;
+    EXPECT_NEAR(measured, expected, 1e-9) << "fold " << s;
+    // The hinge's own measure (ring centroids, HingeTerm's) takes the crease rings, moved off the
+    // polyline towards the inside of the fold by the crease half-thickness delta = 0.125 R1 =
+    // 1.5 mm: each arm (L_s = 50 mm) turns by at most (delta at either end) / L_s, so the measure
+    // is within 2 x 2 delta / L_s = 0.12 rad = 6.9 deg of the polyline's angle.
+    const Hinge& h = a.hinges[static_cast<size_t>(s - 1)];
+    EXPECT_NEAR(h.initial_included_angle_deg, expected, radToDeg(4.0 * 0.125 * 0.012 / 0.05)) << h.name;
+    std::printf("z_fold %s: segment axes %.6f deg, hinge measure %.4f deg, closed form %.6f deg\n", h.name.c_str(), measured,
+                h.initial_included_angle_deg, expected);
+  }
   const auto r = foldReports(a, 0.01);
   printFoldReports(std::cout, r);
   EXPECT_GT(r[0].min_distance_m, 0.1e-3);
@@ -180,8 +206,13 @@ TEST(GeometryTorus, VolumesStrainContact) {
     const double analytic = 2.0 * kPi * kPi * 3.625 * 0.125 * 0.125 / 24.0;
     EXPECT_NEAR(a.compartments[0].design_volume_m3, analytic, 1e-15);
     EXPECT_LT(std::abs(exact / analytic - 1.0), 1.0 - ns * std::sin(2.0 * kPi / ns) / (2.0 * kPi) + 0.01);
-    // Included angle at each fold point from Eqs 2-6: 180 - 2 theta in the side plane...
-    for (const Hinge& h : a.hinges) EXPECT_LT(h.initial_included_angle_deg, 90.0);
+    // Included angle at each fold point: the vertex angle of the Eqs 2-6 zigzag polygon (R =
+    // 3.625 m, 24 sides, r = 1.8 m: 58.85 deg), from its closed form (test_a_fold_angles.hpp),
+    // to round-off. Both refinements fold the same polygon.
+    const double expected = fold_angles::torusZigzagIncludedAngleDeg(3.625, 24, 1.8);
+    ASSERT_EQ(a.hinges.size(), 24u);
+    for (const Hinge& h : a.hinges) EXPECT_NEAR(h.initial_included_angle_deg, expected, 1e-9) << h.name;
+    std::printf("torus hinge %.6f deg, closed form %.6f deg\n", a.hinges[0].initial_included_angle_deg, expected);
     const auto r = foldReports(a, 0.05);
     printFoldReports(std::cout, r);
     // Straight flattened sides replace the curved torus (edge lengths differ by r_s/R = 3.4 %
