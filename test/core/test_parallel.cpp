@@ -4,8 +4,9 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -62,57 +63,101 @@ TEST(Parallel, TwoThreadsSameResults) {
   const auto odd = [](int i) { return i % 2; };
   EXPECT_EQ(parallelCount(10001, true, odd), 5000);
   EXPECT_EQ(parallelCount(10001, false, odd), 5000);
-  int in_team = 0;
+  // A team is forked: every member is in a parallel region and they number the team's size
+  // (not asserted to be 2: OMP_DYNAMIC or a thread limit may shrink it).
+  int members = 0, in_parallel = 0, team = 0;
   parallelRegion(true, [&] {
 #pragma omp atomic
-    in_team += omp_in_parallel() ? 1 : 0;
+    ++members;
+#pragma omp atomic
+    in_parallel += omp_in_parallel() ? 1 : 0;
+#pragma omp single
+    team = omp_get_num_threads();
   });
-  EXPECT_EQ(in_team, 2);
+  EXPECT_EQ(members, team);
+  EXPECT_EQ(in_parallel, team > 1 ? team : 0);
 }
 
 
-// Every job of a call runs once, on the helper or on the caller (whichever claims it first),
-// with InlineOnly; the spin-then-sleep hand-off holds over many calls, with pauses longer than
-// the spin between some (the condition-variable path).
-TEST(Parallel, HelperAndCallerShareTheJobs) {
+// Every job of a call runs exactly once, whichever thread claims it, with InlineOnly; the
+// hand-off holds over many calls, with pauses longer than the helper's spin between some (so the
+// condition-variable path is taken too). Which thread ran a job is not asserted: it depends on
+// the scheduler.
+TEST(Parallel, EveryJobRunsOnceOverManyCalls) {
   HelperThread helper;
   struct Jobs {
-    std::vector<int> runs = std::vector<int>(16, 0);
-    std::vector<std::thread::id> ids = std::vector<std::thread::id>(16);
-    bool all_inline = true;
+    std::vector<std::atomic<int>> runs = std::vector<std::atomic<int>>(16);
+    std::atomic<bool> all_inline{true};
     static void run(void* p, int i) {
       Jobs& jobs = *static_cast<Jobs*>(p);
-      ++jobs.runs[static_cast<size_t>(i)];
-      jobs.ids[static_cast<size_t>(i)] = std::this_thread::get_id();
-      jobs.all_inline = jobs.all_inline && t_inline_only;
-      volatile double x = 0.0;  // a few microseconds of work each
+      jobs.runs[static_cast<size_t>(i)].fetch_add(1);
+      if (!t_inline_only) jobs.all_inline.store(false);
+      volatile double x = 0.0;  // a few microseconds of work each, so both threads may claim
       for (int k = 0; k < 2000; ++k) x = x + 1e-3 * k;
     }
   } jobs;
-  int helper_ran = 0;
   for (int call = 0; call < 500; ++call) {
     bool mine_inline = false;
     helper.runBeside(&Jobs::run, &jobs, 16, [&] { mine_inline = t_inline_only; });
-    for (int i = 0; i < 16; ++i) ASSERT_EQ(jobs.runs[static_cast<size_t>(i)], call + 1) << "job " << i;
-    for (const std::thread::id& id : jobs.ids) helper_ran += id != std::this_thread::get_id() ? 1 : 0;
+    for (int i = 0; i < 16; ++i) ASSERT_EQ(jobs.runs[static_cast<size_t>(i)].load(), call + 1) << "job " << i << ", call " << call;
     EXPECT_TRUE(mine_inline);
     if (call % 100 == 0) std::this_thread::sleep_for(std::chrono::duration<double>(3 * HelperThread::kSpinSeconds));
   }
-  EXPECT_TRUE(jobs.all_inline);
+  EXPECT_TRUE(jobs.all_inline.load());
   EXPECT_FALSE(t_inline_only);  // restored on the caller
-  std::printf("the helper ran %d of %d jobs\n", helper_ran, 500 * 16);
-  EXPECT_GT(helper_ran, 0);  // over 8,000 jobs of microseconds, some certainly (the thread runs)
-  // Asleep (no job for longer than its spin), the helper wakes for the next calls: within 2 s of
-  // calls it takes a job (a lost wake-up would leave every job to the caller).
-  for (int round = 0; round < 3; ++round) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(5 * HelperThread::kSpinSeconds));
-    bool woke = false;
-    const auto start = std::chrono::steady_clock::now();
-    while (!woke && std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) {
-      helper.runBeside(&Jobs::run, &jobs, 16, [] {});
-      for (const std::thread::id& id : jobs.ids) woke = woke || id != std::this_thread::get_id();
+}
+
+// The helper takes jobs, also after sleeping on its condition variable (no lost wake-up): two
+// jobs that each wait for the other to have started can only both finish if two threads run them
+// at the same time, i.e. the helper claimed one. The caller alone would wait in the first job
+// until the timeout (a hang guard of 30 s, far above any scheduling delay; it fails the test).
+TEST(Parallel, HelperTakesAJobAfterSleeping) {
+  HelperThread helper;
+  struct Rendezvous {
+    std::atomic<int> arrived{0};
+    std::atomic<int> met{0};
+    static void run(void* p, int) {
+      Rendezvous& r = *static_cast<Rendezvous*>(p);
+      r.arrived.fetch_add(1);
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (r.arrived.load() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+      if (r.arrived.load() >= 2) r.met.fetch_add(1);
     }
-    EXPECT_TRUE(woke) << "round " << round;
+  };
+  for (int round = 0; round < 3; ++round) {
+    // Longer than the spin: the helper is (most likely) asleep on its condition variable; either
+    // way the jobs must meet.
+    std::this_thread::sleep_for(std::chrono::duration<double>(5 * HelperThread::kSpinSeconds));
+    Rendezvous r;
+    helper.runBeside(&Rendezvous::run, &r, 2, [] {});
+    EXPECT_EQ(r.met.load(), 2) << "round " << round << ": the helper took no job";
+  }
+}
+
+// Whatever the split between the caller's and the helper's part, work merged in part order is
+// the serial work: a floating-point sum in iteration order, bit for bit, for every split point
+// (the reference: the same sum by one plain loop).
+TEST(Parallel, RangesMergedInPartOrderGiveTheSerialSumForEverySplit) {
+  ThreadCount restore;
+  omp_set_num_threads(1);
+  HelperThread helper;
+  const int n = 97;
+  std::vector<double> v(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) v[static_cast<size_t>(i)] = 1.0 / (1.0 + i) * (i % 3 == 0 ? -1e8 : 1.0);  // order-sensitive
+  double serial = 0.0;
+  for (double x : v) serial += x;
+  HelperScope scope(&helper);
+  for (int split = 1; split < n; ++split) {
+    std::vector<std::vector<double>> parts(2);
+    parallelRanges(n, false, true, [&](int begin, int end, int part) {
+      for (int i = begin; i < end; ++i) parts[static_cast<size_t>(part)].push_back(v[static_cast<size_t>(i)]);
+    }, split);
+    ASSERT_EQ(parts[0].size(), static_cast<size_t>(split));
+    ASSERT_EQ(parts[1].size(), static_cast<size_t>(n - split));
+    double merged = 0.0;
+    for (const auto& part : parts)
+      for (double x : part) merged += x;
+    EXPECT_EQ(merged, serial) << "split " << split;
   }
 }
 
