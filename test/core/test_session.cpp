@@ -1,8 +1,21 @@
-// DeploymentSession: both shipped scenarios compile into a runnable session, steps advance the
-// run with finite state, valve requests are validated and applied between steps in order.
+// DeploymentSession: both shipped scenarios compile into a runnable session whose steps are the
+// directly built Simulator's bit for bit, valve requests are validated and applied between steps
+// in order.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <utility>
+
+#include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/errors.hpp"
+#include "inflatable_deployment/core/forces/hinge.hpp"
+#include "inflatable_deployment/core/forces/pressure.hpp"
+#include "inflatable_deployment/core/gas/gas_model.hpp"
+#include "inflatable_deployment/core/gas/valve_commands.hpp"
+#include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/scenario_loader.hpp"
 #include "inflatable_deployment/core/session.hpp"
 
@@ -14,7 +27,41 @@ Scenario shipped(const std::string& name, const std::vector<ScenarioOverride>& o
 }
 }  // namespace
 
-TEST(Session, TubeValidationStepsWithFiniteState) {
+namespace {
+/// The session's run rebuilt from the core pieces, as session.hpp documents it: the model of the
+/// scenario, a Simulator with the pressure, hinge and contact terms, the folded start with the
+/// residual gas, and before each step the valve schedule due. No relaxation (the scenarios below
+/// set integrator.relaxation_steps = 0).
+struct DirectRun {
+  std::shared_ptr<const Model> model;
+  std::unique_ptr<Simulator> sim;
+  PressureTerm* pressure = nullptr;
+  State state;
+  explicit DirectRun(const Scenario& scenario) : DirectRun((scenario.validate(), std::make_shared<const Model>(buildModel(scenario, buildAssembly(scenario))))) {}
+  /// From a model already built (the antenna's build takes seconds).
+  explicit DirectRun(std::shared_ptr<const Model> built) : model(std::move(built)) {
+    const Scenario& scenario = model->scenario;
+    sim = std::make_unique<Simulator>(model);
+    auto term = std::make_unique<PressureTerm>(*model, nullptr);
+    pressure = term.get();
+    sim->addTerm(std::move(term));
+    if (!model->assembly.hinges.empty()) {
+      sim->addTerm(std::make_unique<HingeTerm>(*model, scenario.hinges.torque_distribution == "hinge_ring"
+                                                            ? HingeTorqueDistribution::HingeRing
+                                                            : HingeTorqueDistribution::SegmentCentreOfMass));
+    }
+    for (auto& contact : contact::makeContactTerms(*model)) sim->addTerm(std::move(contact));
+    sim->reset(state);
+    initializeGasState(pressure->gasModel(), state.node_position, state);
+  }
+  bool step() {
+    applyValveSchedule(pressure->gasModel(), state, state.time_s, sim->timeStep().step_s);
+    return sim->step(state);
+  }
+};
+}  // namespace
+
+TEST(Session, TubeValidationStepsAsTheSimulatorBuiltDirectly) {
   DeploymentSession session(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
   const Model& model = session.model();
   EXPECT_EQ(model.assembly.compartments.size(), 2u);
@@ -30,6 +77,12 @@ TEST(Session, TubeValidationStepsWithFiniteState) {
   EXPECT_GT(session.state().compartment_gas_mass[0], 0.0);
   // Fixed base ring did not move.
   for (int n : model.assembly.fixed_nodes) EXPECT_EQ((session.state().node_position.col(n) - start.col(n)).norm(), 0.0);
+  // The same 200 steps of a Simulator built directly (DirectRun below), bit for bit.
+  DirectRun direct(shipped("tube_validation", {parseOverride("integrator.threads=1")}));
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(direct.step()) << direct.state.pause.reason;
+  EXPECT_TRUE((session.state().node_position.array() == direct.state.node_position.array()).all());
+  EXPECT_EQ(session.state().compartment_gas_mass, direct.state.compartment_gas_mass);
+  EXPECT_EQ(session.state().energy.external_work, direct.state.energy.external_work);
 }
 
 // The validation tube (480 triangles) on two threads, the term split, gives the one-thread run
@@ -56,15 +109,8 @@ TEST(Session, TermSplitGivesTheOneThreadRunBitForBit) {
   EXPECT_EQ(a.contact.total_collisions, b.contact.total_collisions);
   EXPECT_EQ(a.contact.list_rebuilds, b.contact.list_rebuilds);
   EXPECT_GT(a.contact.active_contacts + a.contact.total_collisions, 0);  // contact was at work
-  // Both threads carry terms (early in the tube: membrane and damping on the second, contact
-  // beside the gas on the caller).
-  int second = 0, terms = 0;
-  for (const TermProfile& p : split.profile()) {
-    second += p.second_thread ? 1 : 0;
-    terms += p.calls > 0 ? 1 : 0;
-  }
-  EXPECT_GE(second, 1);
-  EXPECT_LT(second, terms);
+  // Which terms the measured assignments put on the second thread depends on timings and is not
+  // asserted (test_simulator.cpp checks the deterministic first assignment).
 }
 
 TEST(Session, ValveRequestsAreValidatedAndAppliedInOrder) {
@@ -90,12 +136,54 @@ TEST(Session, ValveRequestsAreValidatedAndAppliedInOrder) {
   EXPECT_NEAR(session.state().compartment_mass_flow_in[0], 3e-5, 1e-12);
 }
 
-TEST(Session, AntennaBuildsAndSteps) {
-  DeploymentSession session(shipped("iae_antenna", {parseOverride("integrator.threads=1")}));
+
+// The antenna (596 nodes, 1,152 triangles, every kind of term) through the session gives, bit for
+// bit, the same 50 steps as a Simulator built directly from the same scenario (the session adds
+// nothing to the physics: session.hpp); the time is 50 dt, the fixed nodes stay where they were,
+// the balance error is the books'.
+TEST(Session, AntennaStepsAsTheSimulatorBuiltDirectly) {
+  const Scenario scenario =
+      shipped("iae_antenna", {parseOverride("integrator.threads=1"), parseOverride("integrator.relaxation_steps=0")});
+  DeploymentSession session(scenario);
+  DirectRun direct(std::make_shared<const Model>(session.model()));  // the same model (a copy); the tube test builds its own
   EXPECT_EQ(session.model().numNodes(), 596);
   EXPECT_EQ(session.model().numTriangles(), 1152);
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(session.step()) << session.state().pause.reason;
-  EXPECT_TRUE(session.state().node_position.allFinite());
+  ASSERT_EQ(direct.model->numNodes(), 596);
+  EXPECT_EQ(session.timeStep(), direct.sim->timeStep().step_s);
+  const Positions start = session.state().node_position;
+  EXPECT_TRUE((start.array() == direct.state.node_position.array()).all());
+  const int steps = 50;
+  for (int i = 0; i < steps; ++i) {
+    ASSERT_TRUE(session.step()) << session.state().pause.reason;
+    ASSERT_TRUE(direct.step()) << direct.state.pause.reason;
+  }
+  const State& a = session.state();
+  const State& b = direct.state;
+  EXPECT_EQ(a.steps, steps);
+  EXPECT_TRUE((a.node_position.array() == b.node_position.array()).all());
+  EXPECT_TRUE((a.node_position_prev.array() == b.node_position_prev.array()).all());
+  EXPECT_EQ(a.compartment_pressure, b.compartment_pressure);
+  EXPECT_EQ(a.compartment_gas_mass, b.compartment_gas_mass);
+  EXPECT_EQ(a.valve_open_fraction, b.valve_open_fraction);
+  EXPECT_EQ(a.energy.kinetic, b.energy.kinetic);
+  EXPECT_EQ(a.energy.external_work, b.energy.external_work);
+  // 50 steps of dt: the time accumulates 50 additions of dt (round-off 50 ulp of 1e-3 s, far
+  // below 1e-15 s).
+  EXPECT_NEAR(a.time_s, steps * session.timeStep(), 1e-15);
+  // The motion is real (the start is not at rest) and the fixed nodes did not move at all.
+  EXPECT_GT((a.node_position - start).cwiseAbs().maxCoeff(), 0.0);
+  for (int n : session.model().assembly.fixed_nodes) EXPECT_EQ((a.node_position.col(n) - start.col(n)).norm(), 0.0) << n;
+  // The energy balance error (state.hpp) recomputed from the books: |K + U + D - E0 - W| / scale.
+  // Its size is not bounded here: from the unrelaxed folded start, the contact and the collision
+  // filter leave a few % (measured 2.2 % after these 50 steps; README: 4-7 % over whole runs).
+  const EnergyState& e = a.energy;
+  const double lhs = e.kinetic + e.strain + e.contact + e.potential_other + e.dissipated, rhs = e.initial + e.external_work;
+  const double scale = std::max(std::abs(e.initial) + std::abs(e.external_work),
+                                std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) + std::abs(e.potential_other) +
+                                    std::abs(e.dissipated));
+  ASSERT_GT(scale, 0.0);
+  std::printf("antenna after %d steps: balance %.3e (recomputed %.3e)\n", steps, e.balance_relative_error, std::abs(lhs - rhs) / scale);
+  EXPECT_NEAR(std::abs(lhs - rhs) / scale, e.balance_relative_error, 1e-12);  // the same sums, reordered: round-off
 }
 
 TEST(Session, StepAboveTheLimitIsRefused) {
