@@ -1,10 +1,13 @@
 // VTK XML PolyData, PVD and DXF writers: files parse back with the right counts.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "inflatable_deployment/core/errors.hpp"
@@ -56,14 +59,29 @@ void expectVtpCounts(const std::string& text, int points, int polys) {
   EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
 }
 
+/// A fresh directory unique to this process and call (mkdtemp), removed when the test ends.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "idp_test_export_XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
+    path = pattern;
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
 Scenario tubeScenario() { return member_fixtures::singleMemberScenario(member_fixtures::validationTube(), "export"); }
 
 }  // namespace
 
 TEST(Export, VtpWithFieldsAndPvd) {
-  const fs::path dir = fs::temp_directory_path() / "idp_test_export_vtp";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir temp;
+  const fs::path& dir = temp.path;
   Positions x(3, 4);
   x << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
   Triangles t(3, 4);
@@ -82,13 +100,11 @@ TEST(Export, VtpWithFieldsAndPvd) {
   EXPECT_EQ(countOf(pvd, "<DataSet "), 2);
   EXPECT_NE(pvd.find("timestep=\"0.5\""), std::string::npos);
   EXPECT_THROW(output::writeVtp((dir / "missing" / "x.vtp").string(), x, t), Error);
-  fs::remove_all(dir);
 }
 
 TEST(Export, DxfFaces) {
-  const fs::path dir = fs::temp_directory_path() / "idp_test_export_dxf";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir temp;
+  const fs::path& dir = temp.path;
   Positions x(3, 3);
   x << 0, 1, 0, 0, 0, 1, 0, 0, 0;
   Triangles t(3, 1);
@@ -102,12 +118,12 @@ TEST(Export, DxfFaces) {
   for (const char* code : {"\n13\n0\n23\n1\n33\n0\n", "\n12\n0\n22\n1\n32\n0\n"}) EXPECT_NE(text.find(code), std::string::npos);
   const std::string tail = "\n0\nENDSEC\n0\nEOF\n";
   EXPECT_EQ(text.substr(text.size() - tail.size()), tail);
-  fs::remove_all(dir);
 }
 
 TEST(Export, ExportConfigurationsCreatesDirectory) {
-  const fs::path dir = fs::temp_directory_path() / "idp_test_export_cfg" / "nested";
-  fs::remove_all(dir.parent_path());
+  const TempDir temp;
+  const fs::path dir = temp.path / "cfg" / "nested";  // two levels that do not exist yet
+  ASSERT_FALSE(fs::exists(dir.parent_path()));
   const Assembly a = buildAssembly(tubeScenario());
   output::exportConfigurations(a, dir.string());
   for (const char* name : {"unstressed.vtp", "folded.vtp"}) {
@@ -121,5 +137,4 @@ TEST(Export, ExportConfigurationsCreatesDirectory) {
     EXPECT_EQ(countOf(text, "\n3DFACE\n"), a.numTriangles());
     EXPECT_NE(text.find("0\nEOF\n"), std::string::npos);
   }
-  fs::remove_all(dir.parent_path());
 }

@@ -1,6 +1,8 @@
 // Valve commands: validation with messages, nothing changes on rejection, ordered thread-safe queue.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -110,24 +112,47 @@ TEST(ValveCommands, ThousandQueuedCommandsAreAppliedInOrder) {
   EXPECT_EQ(queue.size(), 0u);
 }
 
+// Four threads push 250 commands each while this thread drains: every command arrives once, each
+// pusher's in its own order. The drain loop ends when every pusher is done and the queue is empty
+// (no count to wait for: a lost command fails the count check instead of hanging the test), or
+// after a hang guard of 60 s that fails the test.
 TEST(ValveCommands, ConcurrentPushersKeepTheirOwnOrder) {
   ValveCommandQueue queue;
+  std::atomic<int> done{0};
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&queue, t] {
+    threads.emplace_back([&queue, &done, t] {
       for (int i = 0; i < 250; ++i) queue.push({"v" + std::to_string(t), ValveAction::SetFraction, i / 250.0});
+      done.fetch_add(1);
     });
   }
   std::vector<ValveCommand> received;
-  while (received.size() < 1000) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool timed_out = false;
+  for (;;) {
+    const bool all_pushed = done.load() == 4;  // read before the drain: nothing is pushed after it
     for (const ValveCommand& c : queue.drain()) received.push_back(c);
+    if (all_pushed) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      timed_out = true;
+      break;
+    }
+    std::this_thread::yield();
   }
   for (auto& thread : threads) thread.join();
+  EXPECT_FALSE(timed_out) << "the pushers did not finish within 60 s";
+  EXPECT_EQ(queue.size(), 0u);
   std::vector<double> last(4, -1.0);
+  std::vector<int> count(4, 0);
   for (const ValveCommand& c : received) {
+    ASSERT_EQ(c.valve.size(), 2u) << c.valve;
     const int t = c.valve[1] - '0';
+    ASSERT_GE(t, 0);
+    ASSERT_LT(t, 4);
     EXPECT_GT(c.value, last[static_cast<size_t>(t)]);
     last[static_cast<size_t>(t)] = c.value;
+    ++count[static_cast<size_t>(t)];
   }
   EXPECT_EQ(received.size(), 1000u);
+  EXPECT_EQ(count, std::vector<int>(4, 250));
 }

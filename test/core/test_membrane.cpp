@@ -9,6 +9,7 @@
 #include <random>
 
 #include "inflatable_deployment/core/forces/membrane.hpp"
+#include "inflatable_deployment/core/parallel.hpp"
 #include "inflatable_deployment/core/model.hpp"
 
 #include "membrane_fixtures.hpp"
@@ -244,9 +245,18 @@ TEST(Membrane, BitIdenticalForOneAndTwoThreads) {
     for (int j = 0; j < 3; ++j) x(j, i) += u(rng);
   Forces f1 = Forces::Zero(3, model.numNodes()), f2 = f1;
   MembraneTerm t1(model), t2(model);
+  // The thread count is a process-wide setting: restored whatever happens below.
+  struct RestoreThreads {
+    int saved = omp_get_max_threads();
+    ~RestoreThreads() { omp_set_num_threads(saved); }
+  } restore;
   omp_set_num_threads(1);
   const double e1 = t1.computeForces(model, x, f1);
   omp_set_num_threads(2);
+  // 2,400 triangles and 1,271 nodes, above the loops' 256: two threads do fork a team here, so
+  // the comparison is between a one-thread and a two-thread computation.
+  ASSERT_GT(model.numTriangles(), 256);
+  ASSERT_TRUE(forkThreads(model.numTriangles() > 256));
   const double e2 = t2.computeForces(model, x, f2);
   EXPECT_EQ(e1, e2);
   EXPECT_TRUE((f1.array() == f2.array()).all());
