@@ -163,9 +163,9 @@ Decay ring(double mass_ratio, double ref_over_omega, double beta_omega, int peri
 // update (Eqs 21-23) decays per step by sqrt((1 - g dt/2) / (1 + g dt/2)), g = 2 zeta omega, a
 // rate (g/2)(1 + (g dt)^2/12): 5e-8 off at omega dt = 0.02. Its period is 2 pi / (omega
 // sqrt(1 - zeta^2)) to (omega dt)^2 / 24 = 2e-5. The peak refinement is good to (omega dt)^4
-// ~ 1e-7 of the amplitude. Tolerance 1e-3 on the rate and the period: the discretisation's
-// effects above are 1e-4 of it, the rest is the margin for the nonlinearity (1e-6) and for the
-// fit over 25 peaks. Against the discrete scheme's own rate the match is closer: 1e-5 (the
+// ~ 2e-7 of the amplitude. Tolerance 1e-3 on the rate and the period: the discretisation's
+// effects above are at most 2 % of it, the rest is the margin for the nonlinearity (1e-6) and
+// for the fit over about 25 peaks. Against the discrete scheme's own rate the match is closer: 1e-5 (the
 // nonlinearity and the peak refinement; measured 1e-7), which resolves a 0.1 % error of zeta.
 TEST(DampingDecay, MassProportionalMatchesTheModalClosedForm) {
   const Decay d = ring(0.5 * kZeta, 2.0, 0.0, 25);

@@ -190,8 +190,7 @@ FreeFlight fly(const Vec3& omega0, const Vec3& v0, double duration, double step_
     q_prev = q;
   }
   out.turned = omega0.norm() * steps * dt;
-  // RK4 at a tenth of the step from the orientation at t = dt/2 ... the scheme's L(t) = L0 from
-  // its first step on; the reference starts at identity at t = 0 and runs the same time.
+  // The reference: RK4 at a tenth of the step from the identity at t = 0 with L0, over the same time.
   const Eigen::Quaterniond q_ref = referenceOrientation(ref.inertia, L0, Eigen::Quaterniond::Identity(), dt / 10.0, 10 * steps);
   out.orientation_error = Eigen::AngleAxisd(quaternionOf(state) * q_ref.inverse()).angle();
   return out;
