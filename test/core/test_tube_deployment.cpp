@@ -92,9 +92,11 @@ TEST(TubeDeployment, WholeRunWithoutCrossings) {
   const RunSummary r = runTube(0.6);
   EXPECT_EQ(r.crossings, 0);
   // Fold-overs (a triangle flap folding over its neighbour at the crease as the fold snaps open,
-  // left to the penalty, collision_filter.hpp) stay a handful: measured 5-12 events (101 with the
-  // impulses' earlier floor of h*/100, 21 crossings in all before the filter).
-  EXPECT_LT(r.fold_overs, 200);
+  // left to the penalty, collision_filter.hpp) stay a handful: measured 5-12 events over the code
+  // versions that reordered the impulses at the snap (docs/VALIDATION.md 1: 12). The bound, 2.5 x
+  // the largest of those, leaves room for that reordering and fails on the regression this
+  // guards: 101 fold-overs with the impulses' earlier floor of h*/100.
+  EXPECT_LE(r.fold_overs, 30);
   std::printf("fold-overs %lld, max penetration %.3g m\n", r.fold_overs, r.max_penetration_m);
   // Both compartments reach the regulator's 31 kPa gauge. The inflated tube still breathes at the
   // end (volume +-2 %, pressure 31.5-34.2 kPa gauge over the last 0.2 s, period about 15 ms), and
