@@ -191,7 +191,7 @@ CompartmentStateArray toCompartmentStates(const core::Model& model, const core::
   return out;
 }
 
-std::vector<ValveState> toValveStates(const core::Model& model, const core::State& state) {
+std::vector<ValveState> toValveStates(const core::Model& model, const core::State& state, const ros::Time& stamp) {
   std::vector<ValveState> out;
   auto at = [](const auto& v, size_t i, double fallback) { return i < v.size() ? static_cast<double>(v[i]) : fallback; };
   for (size_t i = 0; i < model.scenario.valves.size(); ++i) {
@@ -205,6 +205,11 @@ std::vector<ValveState> toValveStates(const core::Model& model, const core::Stat
     v.mass_flow_setpoint = at(state.valve_mass_flow_setpoint, i, p.mass_flow_kg_s);
     v.target_pressure = at(state.valve_target_pressure, i, p.target_pressure_pa);
     v.mass_flow = at(state.valve_mass_flow, i, 0.0);
+    v.header.stamp = stamp;
+    v.max_mass_flow = p.massFlowLimit(model.scenario.gas);
+    v.last_command_applied_at = at(state.valve_command_applied_s, i, -1.0);
+    const double command_stamp = at(state.valve_command_stamp_s, i, 0.0);
+    if (command_stamp > 0.0 && std::isfinite(command_stamp)) v.last_command_stamp = ros::Time(command_stamp);
     out.push_back(v);
   }
   return out;

@@ -27,6 +27,7 @@ struct ValveRequest {
   std::string valve;                 ///< valve name
   Kind kind = Kind::OpenFraction;
   double value = 0.0;                ///< fraction [0, 1], mass flow [kg/s] (>= 0) or absolute pressure [Pa] (> 0)
+  double stamp_s = 0.0;              ///< the sender's stamp (a ValveCommand's header) [s]; kept in State::valve_command_stamp_s
 };
 
 class DeploymentSession {
@@ -44,8 +45,9 @@ class DeploymentSession {
 
   /// One structural step (applies queued valve requests first). False if the run is paused.
   bool step();
-  /// Back to the folded start at t = 0 (requests queued meanwhile are kept and applied next),
-  /// relaxed first if integrator.relaxation_steps > 0 (relaxation()).
+  /// Back to the folded start at t = 0, relaxed first if integrator.relaxation_steps > 0
+  /// (relaxation()). Requests still queued are dropped and the request counters restart at 0: a
+  /// reset run follows its schedule, never commands sent to the run before it.
   void reset();
   /// What the initial relaxation did (integrator.relaxation_steps).
   struct Relaxation {
@@ -68,10 +70,11 @@ class DeploymentSession {
   std::string validateValveRequest(const ValveRequest& request) const;
   /// Validates and queues a request (thread-safe). False with *error set if refused.
   bool queueValveRequest(const ValveRequest& request, std::string* error);
+  /// Counts a request refused by the caller before queueing (e.g. after the end of the run).
+  void countRejectedRequest();
   /// Number of requests queued and not yet applied (thread-safe).
   size_t pendingValveRequests() const;
-  /// Requests applied so far / refused so far (at queueing or when applied), over the session's
-  /// lifetime (reset does not clear them; thread-safe).
+  /// Requests applied / refused (at queueing or when applied) since the last reset (thread-safe).
   unsigned long long valveRequestsApplied() const;
   unsigned long long valveRequestsRejected() const;
 

@@ -37,8 +37,9 @@ visualization_msgs::MarkerArray toMarkerArray(const core::Model& model, const co
 CompartmentStateArray toCompartmentStates(const core::Model& model, const core::State& state,
                                           const std::string& frame_id, const ros::Time& stamp);
 
-/// Every valve and its live setting.
-std::vector<ValveState> toValveStates(const core::Model& model, const core::State& state);
+/// Every valve and its live setting, stamped `stamp`: max_mass_flow is ValveParams::massFlowLimit(),
+/// the last run-time command's application time and stamp come from the state.
+std::vector<ValveState> toValveStates(const core::Model& model, const core::State& state, const ros::Time& stamp);
 
 /// One transform per fold hinge (child frame = hinge name) and per member joint (joint name),
 /// parent `base_frame`: origin at the ring centroid, z along the member axis, x along the fold line.

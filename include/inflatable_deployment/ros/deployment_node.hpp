@@ -3,8 +3,15 @@
 /// The thin node: a simulation thread steps the DeploymentSession at a real-time factor and
 /// publishes /clock; wall timers publish markers, compartments, joint frames and status from a
 /// snapshot; services and the command topic queue valve requests applied between steps.
-/// The session is never touched by a ROS callback while it steps (no blocking of callbacks: they
-/// only read the snapshot or queue requests).
+/// The session is never touched by a ROS callback while it steps: callbacks read the snapshot or
+/// queue requests. ~pause, ~step and ~reset wait (at most 1 s) for the simulation thread to act on
+/// them, so that their answer and every later message show the state it left.
+///
+/// Phases of the simulation thread: running; paused (by ~pause, or waiting for ~resume with
+/// autostart false), where ~step advances one step; guard-paused (a numerical-guard diagnostic:
+/// only ~reset continues); finished (integrator.duration_s reached, with stop_at_end): the final
+/// state is held and /clock keeps advancing at the pacing rate, so sim-time clients never block;
+/// valve requests are refused until ~reset. ~reset drops queued requests and restarts the counters.
 
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -12,8 +19,11 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <future>
 #include <memory>
 #include <mutex>
+#include <functional>
 #include <thread>
 
 #include "inflatable_deployment/ListValves.h"
@@ -38,15 +48,30 @@ class DeploymentNode {
   void stop();
 
  private:
+  enum class Phase { Running = 0, GuardPaused = 1, Finished = 2 };
   struct Snapshot {
     core::State state;
-    double real_time_factor = 0.0;
+    double real_time_factor = 0.0;   ///< achieved over the last second of wall time [-]
     bool user_paused = false;
-    std::string pause_reason;
+    Phase phase = Phase::Running;
+    std::string pause_reason;        ///< "" while running
+    std::string warning;             ///< e.g. slower than the requested rate
+    unsigned long long requests_applied = 0, requests_rejected = 0;
+    unsigned long long sequence = 0; ///< counts snapshots (services wait for a newer one)
+    unsigned long long resets = 0;   ///< resets completed
   };
 
   void simulationLoop();
+  /// Copies the session's state and the thread's phase into the snapshot (simulation thread only).
   void takeSnapshot(double real_time_factor);
+  /// The pause reason of the present phase ("" while running; simulation thread).
+  std::string pauseReason() const;
+  /// The snapshot's pause reason (any thread).
+  std::string pauseReasonForServices() const;
+  /// Waits up to `timeout_s` of wall time until `done(snapshot)` holds; true if it did.
+  bool waitForSnapshot(const std::function<bool(const Snapshot&)>& done, double timeout_s);
+  /// The stamp of published state: the state's time, or the advancing hold clock once finished.
+  ros::Time stampOf(const Snapshot& snapshot) const;
   void publishMarkers(const ros::WallTimerEvent&);
   void publishState(const ros::WallTimerEvent&);
 
@@ -72,13 +97,18 @@ class DeploymentNode {
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
 
   std::thread thread_;
+  std::future<void> thread_done_;         ///< ready when simulationLoop() returns
   std::atomic<bool> running_{false};
   std::atomic<bool> user_paused_{false};
   std::atomic<bool> reset_requested_{false};
   std::atomic<int> step_requests_{0};
-  std::string end_reason_;              // simulation thread only
+  std::atomic<int> phase_{static_cast<int>(Phase::Running)};  ///< Phase, written by the simulation thread
+  std::atomic<double> hold_clock_s_{0.0}; ///< /clock while finished [s]
+  std::atomic<double> final_time_s_{0.0}; ///< sim time at the end [s]
+  std::string warning_;                   ///< simulation thread only (copied into the snapshot)
 
   mutable std::mutex snapshot_mutex_;
+  std::condition_variable snapshot_cv_;
   Snapshot snapshot_;
   bool snapshot_valid_ = false;
 };
