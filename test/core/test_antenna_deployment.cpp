@@ -1,29 +1,34 @@
-// IAE antenna (METHOD.md 1.5) at t = 0: the folded start the gas network and the pressure load
-// see. Compartment volumes must be positive and equal to the geometry's; the figures printed
-// (membrane strain energy per member, max stretch of the torus edges) locate the pre-strain that
-// crushes the torus in the first millisecond. IDP_DIAG_SET="key=value;..." applies overrides.
+// IAE antenna (METHOD.md 1.5) at t = 0: the folded start the gas network, the pressure load and
+// the membrane see (IDP_DIAG_SET="key=value;..." applies overrides; the figures are printed).
+// Every compartment's volume as the gas network builds it (its triangles and signed caps)
+// equals the geometry's (the assembly's compartment), folded and unstressed, and is positive
+// folded; unstressed, the tubes' and the torus's equal the closed forms of their polyhedral meshes
+// (a hexagonal prism; 24 polygonal sides of the torus, Pappus on the mesh).
+// (The membrane's folded energy against its recomputation: FoldedMembersStoreOnlyTheirResidual.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <string>
 #include <vector>
-#include <iostream>
 
 #include "inflatable_deployment/core/contact/contact_model.hpp"
-#include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/forces/cable.hpp"
+#include "inflatable_deployment/core/forces/membrane.hpp"
 #include "inflatable_deployment/core/gas/gas_model.hpp"
 #include "inflatable_deployment/core/geometry/build_assembly.hpp"
 #include "inflatable_deployment/core/geometry/mesh_measures.hpp"
 #include "inflatable_deployment/core/model.hpp"
 #include "inflatable_deployment/core/scenario_loader.hpp"
 #include "inflatable_deployment/core/session.hpp"
+#include "test_a_membrane_energy.hpp"
 
 using namespace inflatable_deployment::core;
 
-TEST(AntennaDeployment, FoldedStartFigures) {
+TEST(AntennaDeployment, FoldedStartVolumesAgreeWithTheGeometryAndTheClosedForms) {
   std::vector<ScenarioOverride> overrides;
   if (const char* env = std::getenv("IDP_DIAG_SET")) {
     std::string text(env);
@@ -43,36 +48,35 @@ TEST(AntennaDeployment, FoldedStartFigures) {
   Forces f = Forces::Zero(3, model.numNodes());
   const double e = membrane.computeForces(model, assembly.folded, f);
   std::cout << "membrane energy folded " << e << " J\n";
-  for (size_t m = 0; m < assembly.members.size(); ++m) {
-    double em = 0.0, fmax = 0.0;
-    const auto& mem = assembly.members[m];
+  for (const auto& mem : assembly.members) {
+    double em = 0.0;
     for (int t = mem.first_triangle; t < mem.first_triangle + mem.num_triangles; ++t) em += membrane.triangleEnergy()(t);
-    for (int n = mem.first_node; n < mem.first_node + mem.num_nodes; ++n) fmax = std::max(fmax, f.col(n).norm() / model.node_mass(n));
-    std::cout << mem.name << " strain energy " << em << " J, max |a| " << fmax << " m/s^2\n";
-  }
-  {
-    const auto& mem = assembly.members[3];
-    double ring_max = 0.0, axial_max = 0.0;
-    std::vector<int> ring_of(static_cast<size_t>(model.numNodes()), -1);
-    for (size_t r = 0; r < mem.rings.size(); ++r) for (int n : mem.rings[r]) ring_of[static_cast<size_t>(n)] = static_cast<int>(r);
-    for (int t = mem.first_triangle; t < mem.first_triangle + mem.num_triangles; ++t) {
-      for (int k = 0; k < 3; ++k) {
-        const int a = assembly.triangles(k, t), b = assembly.triangles((k + 1) % 3, t);
-        const double l = (assembly.folded.col(a) - assembly.folded.col(b)).norm();
-        const double l0 = (assembly.unstressed.col(a) - assembly.unstressed.col(b)).norm();
-        const double eps = l / l0 - 1.0;
-        if (ring_of[static_cast<size_t>(a)] == ring_of[static_cast<size_t>(b)]) ring_max = std::max(ring_max, eps);
-        else axial_max = std::max(axial_max, eps);
-      }
-    }
-    std::cout << "torus max stretch: ring edges " << ring_max << ", axial/diagonal edges " << axial_max << "\n";
+    std::cout << mem.name << " strain energy " << em << " J\n";
   }
   const GasModel gas = buildGasModel(scenario, assembly);
+  ASSERT_EQ(gas.compartments.size(), assembly.compartments.size());
+  const double hexagon = 1.5 * std::sqrt(3.0) * 0.06 * 0.06;
+  const double torus_side = 24 * std::sin(2.0 * kPi / 24) * 3.625 * 1.5 * std::sqrt(3.0) * 0.125 * 0.125 / 24.0;
   for (size_t j = 0; j < gas.compartments.size(); ++j) {
-    std::cout << gas.compartments[j].name << " V_folded " << compartmentVolume(gas.compartments[j], assembly.folded)
-              << " geom " << compartmentVolume(assembly, static_cast<int>(j), assembly.folded) << " V_unstressed "
-              << compartmentVolume(gas.compartments[j], assembly.unstressed) << " design "
+    const int c = static_cast<int>(j);
+    const double folded = compartmentVolume(gas.compartments[j], assembly.folded);
+    const double unstressed = compartmentVolume(gas.compartments[j], assembly.unstressed);
+    std::cout << gas.compartments[j].name << " V_folded " << folded << " V_unstressed " << unstressed << " design "
               << gas.compartments[j].design_volume_m3 << "\n";
+    // The same signed tetrahedra summed over two lists: round-off of terms up to |x|^3 ~ 1e3 m^3
+    // for the antenna's 8 m coordinates, 1e-12 m^3 absolute.
+    EXPECT_NEAR(folded, compartmentVolume(assembly, c, assembly.folded), 1e-12 + 1e-12 * std::abs(folded)) << gas.compartments[j].name;
+    EXPECT_NEAR(unstressed, compartmentVolume(assembly, c, assembly.unstressed), 1e-12 + 1e-12 * unstressed) << gas.compartments[j].name;
+    EXPECT_GT(folded, 0.0) << gas.compartments[j].name;
+    const size_t member = static_cast<size_t>(assembly.compartments[j].member);
+    const MemberType type = assembly.members[member].type;
+    const bool paper_resolution = scenario.members[member].refinement == 1;
+    if (type == MemberType::Tube && paper_resolution) {
+      EXPECT_NEAR(unstressed, hexagon * 8.0498 / 4.0, 1e-12) << gas.compartments[j].name;
+    }
+    if (type == MemberType::Torus && paper_resolution) {
+      EXPECT_NEAR(unstressed, torus_side, 1e-12) << gas.compartments[j].name;
+    }
   }
   Forces fb = Forces::Zero(3, model.numNodes());
   std::cout << "ties " << model.ties.numBars() << " energy " << computeBarForces(model.ties, false, assembly.folded, fb, 0.0)
@@ -82,17 +86,17 @@ TEST(AntennaDeployment, FoldedStartFigures) {
 }
 
 // The shipped antenna's fold, member by member (issue 3: state the bound and why), at paper
-// resolution. Measured (deploy_sim --export-only): edges max |eps| / RMS, largest principal
-// Green strain of the triangles:
-// - tubes 0.44 % / 0.20 %, principal 3.1 %: the Z-fold's bands are sheared by the crease gap
-//   (186 J per tube), which the initial relaxation releases before t = 0;
-// - torus 10.5 % / 7.8 %, principal -1e-5: every side drawn slack on purpose (foldTorus: a
-//   straight flattened side cannot be isometric, so it is shortened rather than stretched);
-// - lens (lens_pleat) 16.2 % / 10.6 %, principal 5e-5: 12 pleats per 24-node ring that keep the
-//   reflector a graph over its rim plane cannot give back the whole ring length; what is left is
-//   shortening, which the tension-field membrane carries as slack.
-// Bounds: the measures with a margin of about 12 %, no member stretched by more than 0.1 % along
-// an edge, and only the tubes' sheared bands above 0.1 % in any direction. Within each member no
+// resolution. Edge strains (max |eps|, RMS, max tensile) and the largest principal Green strain
+// of the triangles, as foldReports gives them, against their recomputation here from the node
+// positions (edge by edge, and the principal strains of each triangle's deformation gradient,
+// test_a_membrane_energy.hpp), to round-off. Measured: tubes 0.44 % / 0.20 %, principal 3.1 % (the
+// Z-fold's bands sheared by the crease gap, released by the initial relaxation before t = 0);
+// torus 10.5 % / 7.8 %, principal -1e-5 (every side drawn slack on purpose: a straight flattened
+// side cannot be isometric, so it is shortened rather than stretched); lens (lens_pleat) 16.2 % /
+// 10.6 %, principal 5e-5 (pleats that keep the reflector a graph over its rim plane cannot give
+// back the whole ring length; what is left is shortening, carried as slack). Bounds from the
+// design, not from these measures: no member stretched by more than 0.1 % along an edge, and the
+// torus and lens not by 0.1 % in any direction (slack by construction). Within each member no
 // two non-adjacent triangles closer than the derived contact thickness h* (0.15 mm; measured
 // tubes 0.29 mm, torus 2.5 mm, lens 0.30 mm), and no node of the whole assembly within h* of a
 // triangle (the start-up check). The whole fold fits the stowage cylinder (radius 2 m, height
@@ -105,22 +109,37 @@ TEST(AntennaDeployment, ShippedFoldBoundsPerMember) {
   const contact::ContactModel contact = contact::ContactModel::resolve(scenario.contact, assembly);
   std::printf("h* = %.4g m\n", contact.thickness_m);
   EXPECT_NO_THROW(contact::checkConfigurationFreeOfContact(contact, assembly));
+  ASSERT_EQ(reports.size(), assembly.members.size());
   ASSERT_EQ(reports.size(), 5u);
-  for (const FoldReport& r : reports) {
+  for (size_t m = 0; m < reports.size(); ++m) {
+    const FoldReport& r = reports[m];
+    const MemberMesh& mem = assembly.members[m];
+    ASSERT_EQ(r.member, mem.name);
+    // Recomputed: Green edge strains over the member's unique edges.
+    const Eigen::Matrix2Xi edges = uniqueEdges(assembly.triangles.middleCols(mem.first_triangle, mem.num_triangles));
+    double max_abs = 0.0, max_tensile = 0.0, sum2 = 0.0;
+    for (int e = 0; e < edges.cols(); ++e) {
+      const double l0 = (assembly.unstressed.col(edges(0, e)) - assembly.unstressed.col(edges(1, e))).norm();
+      const double l = (assembly.folded.col(edges(0, e)) - assembly.folded.col(edges(1, e))).norm();
+      const double eps = 0.5 * (l / l0 - 1.0) * (l / l0 + 1.0);
+      max_abs = std::max(max_abs, std::abs(eps));
+      max_tensile = std::max(max_tensile, eps);
+      sum2 += eps * eps;
+    }
+    membrane_energy::EnergyParts parts;
+    for (int t = mem.first_triangle; t < mem.first_triangle + mem.num_triangles; ++t) {
+      membrane_energy::addTriangleEnergy(assembly, t, assembly.folded, assembly.materials[static_cast<size_t>(mem.material)],
+                                         scenario.membrane.slack_residual_factor, scenario.membrane.wrinkling, parts);
+    }
+    // Strains of order 0.1 from differences of squared lengths of order 1-10 m^2: round-off 1e-14.
+    EXPECT_NEAR(r.strain.max_abs, max_abs, 1e-12) << r.member;
+    EXPECT_NEAR(r.strain.rms, std::sqrt(sum2 / static_cast<double>(edges.cols())), 1e-12) << r.member;
+    EXPECT_NEAR(r.strain.max_tensile, max_tensile, 1e-12) << r.member;
+    EXPECT_NEAR(r.strain.max_principal, parts.max_major_strain, 1e-12) << r.member;
     EXPECT_LT(r.strain.max_tensile, 1e-3) << r.member;
     EXPECT_GT(r.min_distance_m, contact.thickness_m) << r.member;
-    if (r.member.rfind("tube_", 0) == 0) {
-      EXPECT_LT(r.strain.max_abs, 0.005) << r.member;
-      EXPECT_LT(r.strain.max_principal, 0.035) << r.member;
-    } else if (r.member == "torus") {
-      EXPECT_LT(r.strain.max_abs, 0.12);
-      EXPECT_LT(r.strain.rms, 0.088);
-      EXPECT_LT(r.strain.max_principal, 1e-3);
-    } else {
-      ASSERT_EQ(r.member, "lens");
-      EXPECT_LT(r.strain.max_abs, 0.18);
-      EXPECT_LT(r.strain.rms, 0.12);
-      EXPECT_LT(r.strain.max_principal, 1e-3);
+    if (mem.type != MemberType::Tube) {
+      EXPECT_LT(r.strain.max_principal, 1e-3) << r.member;
     }
   }
   const Envelope e = envelope(assembly.folded);
@@ -130,13 +149,17 @@ TEST(AntennaDeployment, ShippedFoldBoundsPerMember) {
 }
 
 // What the folded members store, against the unstressed mesh (the membrane term at the folded
-// configuration, before the initial relaxation). Measured (session 13, the shipped scenario):
-// torus 0.8 J and lens (lens_pleat) 3.6 J, both slack residual only (slack_residual_factor x the
-// SVK energy of the compression; no triangle stretched, max principal Green strain 5e-5); each
-// tube 186 J, the Z-fold's crease bands sheared by the crease gap, released by the relaxation in
-// 85 steps. Bounds: the measures with a margin of about 35 % (torus, lens) and 8 % (tubes).
-// Before session 8 the torus's stretched fold stored 32.6 kJ and crushed its 24 compartments
-// within 1 ms; session 11's lens_fold stored 61 J.
+// configuration, before the initial relaxation), against its recomputation from the node
+// positions by another route (test_a_membrane_energy.hpp: deformation gradient, tensor SVK,
+// tension field from the principal values), to round-off (1e-9 relative). Measured (the shipped
+// slack_residual_factor, 1e-5): each tube
+// 186 J (the Z-fold's crease bands sheared by the crease gap, released by the relaxation), torus
+// 0.78 J, lens (lens_pleat) 3.6 J. The torus and the lens store only their slack residual:
+// no triangle taut, and the energy is slack_residual_factor x the SVK energy of the same
+// triangles plus, for the wrinkled ones, (1 - r) x their uniaxial part 1/2 A t E e1^2, which is at
+// most 1/2 E t A_member e1_max^2 for the member's largest major principal strain e1_max (5e-5:
+// 1 % of the lens's energy). A fold that stretched them (before session 8 the torus stored
+// 32.6 kJ) fails both.
 TEST(AntennaDeployment, FoldedMembersStoreOnlyTheirResidual) {
   const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
   const Assembly assembly = buildAssembly(scenario);
@@ -144,15 +167,29 @@ TEST(AntennaDeployment, FoldedMembersStoreOnlyTheirResidual) {
   MembraneTerm membrane(model);
   Forces f = Forces::Zero(3, model.numNodes());
   membrane.computeForces(model, assembly.folded, f);
+  const double residual = scenario.membrane.slack_residual_factor;
   for (const auto& member : assembly.members) {
-    double energy = 0.0;
+    const MembraneMaterial& material = assembly.materials[static_cast<size_t>(member.material)];
+    double energy = 0.0, area = 0.0;
+    membrane_energy::EnergyParts parts;
     for (int t = member.first_triangle; t < member.first_triangle + member.num_triangles; ++t) {
       energy += membrane.triangleEnergy()(t);
+      membrane_energy::addTriangleEnergy(assembly, t, assembly.folded, material, residual, scenario.membrane.wrinkling, parts);
+      const Vec3 a = assembly.unstressed.col(assembly.triangles(0, t)), b = assembly.unstressed.col(assembly.triangles(1, t)),
+                 c = assembly.unstressed.col(assembly.triangles(2, t));
+      area += 0.5 * (b - a).cross(c - a).norm();
     }
-    std::printf("%s: folded membrane energy %.4g J\n", member.name.c_str(), energy);
-    if (member.type == MemberType::Torus) EXPECT_LT(energy, 1.1) << member.name;
-    else if (member.type == MemberType::Tube) EXPECT_LT(energy, 200.0) << member.name;
-    else EXPECT_LT(energy, 5.0) << member.name;
+    std::printf("%s: folded membrane energy %.4g J, recomputed %.4g J (SVK %.4g J, in tension %.3g J; %d taut, %d wrinkled, %d slack; "
+                "e1_max %.3g)\n",
+                member.name.c_str(), energy, parts.total, parts.svk, parts.tension, parts.taut, parts.wrinkled, parts.slack,
+                parts.max_major_strain);
+    EXPECT_NEAR(energy, parts.total, 1e-9 * parts.total + 1e-12) << member.name;
+    if (member.type != MemberType::Tube) {
+      EXPECT_EQ(parts.taut, 0) << member.name;
+      const double e1 = std::max(0.0, parts.max_major_strain);
+      const double tension_bound = 0.5 * material.youngs_modulus_pa * material.thickness_m * area * e1 * e1;
+      EXPECT_NEAR(energy, residual * parts.svk, tension_bound + 1e-9 * energy) << member.name;
+    }
     EXPECT_LT(memberEdgeStrain(assembly, static_cast<int>(&member - &assembly.members[0]), assembly.folded).max_tensile,
               1e-3)
         << member.name;
