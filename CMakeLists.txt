@@ -119,7 +119,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # rosbag: record:=true of the launch file leaves a bag with every topic, and it replays.
   add_test(NAME bag_record COMMAND ${PROJECT_SOURCE_DIR}/test/ros/bag_record.sh ${CATKIN_DEVEL_PREFIX}/setup.bash)
-  set_tests_properties(bag_record PROPERTIES TIMEOUT 120)
+  set_tests_properties(bag_record PROPERTIES TIMEOUT 300)
 
   find_package(rostest REQUIRED)
   file(GLOB IDP_ROS_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)

@@ -205,8 +205,9 @@ void DeploymentNode::simulationLoop() {
       reanchor();
       continue;
     }
-    if (snapshot_paused) {
-      takeSnapshot(achieved_rtf);  // running again
+    if (snapshot_paused) {  // running again: /clock from the time stepping resumes at (a recorder started meanwhile sees it)
+      publishClock(session_->state().time_s);
+      takeSnapshot(achieved_rtf);
       snapshot_paused = false;
     }
     // Advance in chunks of at most 4 ms wall so that snapshots and /clock stay fresh.

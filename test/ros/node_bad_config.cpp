@@ -88,6 +88,26 @@ TEST(NodeBadConfig, BadNodeParameter) {
   expectRefused("color", shipped(), "color_by", {"_color_by:=rainbow"});
 }
 
+// Wrong types (what roslaunch passes for rate:=abc, a bool for a number, a string for ~set):
+// refused with the parameter's name, never silently replaced by the default.
+TEST(NodeBadConfig, WrongTypeParameters) {
+  expectRefused("rate_text", shipped(), "real_time_factor", {"_real_time_factor:=abc"});
+  expectRefused("rate_bool", shipped(), "real_time_factor", {"_real_time_factor:=true"});
+  expectRefused("autostart_int", shipped(), "autostart", {"_autostart:=3"});
+  expectRefused("threads_double", shipped(), "threads", {"_threads:=1.5"});
+  expectRefused("marker_text", shipped(), "marker_rate_hz", {"_marker_rate_hz:=fast"});
+  expectRefused("set_string", shipped(), "set", {"_set:=integrator.duration_s=0.1"});
+  expectRefused("clock_text", shipped(), "clock_period_s", {"_clock_period_s:=1ms"});
+}
+
+// A valve schedule above a valve's physical limit is a configuration error, naming the limit.
+TEST(NodeBadConfig, ScheduleAboveTheValveLimit) {
+  expectRefused("flow_limit",
+                replaced(shipped(), "{time_s: 0.0, valve: inlet, action: open, value: 1.0}",
+                         "{time_s: 0.0, valve: inlet, action: set_mass_flow, value: 1000.0}"),
+                "valve_schedule[0].value");
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "node_bad_config_test");

@@ -1,7 +1,9 @@
 // rostest of deployment_node on the validation tube: markers pass rviz's checks and match the
 // simulator state, hinge frames are on tf and move, valve services change the gas inflow, bad
 // requests are refused while the run goes on, and 1,000 streamed commands arrive in order.
-// Tests run in declaration order against one node (launched paused at t = 0).
+// The tests share one node (launched paused at t = 0) but not its history: each starts from the
+// folded start, paused, by ~pause and ~reset (which answer once done), so any order passes, and
+// every wait is for a condition with a timeout, never a fixed sleep.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -54,6 +56,14 @@ SetValve::Response setValve(const std::string& valve, int kind, double value) {
   return srv.response;
 }
 
+// The node paused at the folded start, t = 0 (every test starts here).
+void pausedAtStart() {
+  ASSERT_TRUE(trigger("/deployment/pause"));
+  ASSERT_TRUE(trigger("/deployment/reset"));
+  auto s = waitFor<DeploymentStatus>("/deployment/status", 60.0, [](const DeploymentStatus& m) { return m.paused && m.steps == 0; });
+  ASSERT_TRUE(s) << "no paused status at t = 0 after ~pause and ~reset";
+}
+
 core::Scenario testScenario() {
   return core::loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/tube_validation.yaml",
                                 {core::parseOverride("integrator.duration_s=0.05"), core::parseOverride("integrator.threads=1")});
@@ -62,10 +72,13 @@ core::Scenario testScenario() {
 }  // namespace
 
 TEST(NodeInterface, MarkersPassRvizChecksAndMatchTheFoldedState) {
-  // The node is paused at t = 0: its markers must be the folded mesh of the same scenario.
+  // Paused at t = 0: the markers must be the folded mesh of the same scenario.
+  pausedAtStart();
   core::DeploymentSession session(testScenario());
   const core::Model& model = session.model();
-  auto markers = waitFor<visualization_msgs::MarkerArray>("/deployment/markers", 60.0);
+  auto markers = waitFor<visualization_msgs::MarkerArray>("/deployment/markers", 60.0, [](const visualization_msgs::MarkerArray& a) {
+    return !a.markers.empty() && a.markers.front().header.stamp.toSec() == 0.0;
+  });
   ASSERT_TRUE(markers) << "no MarkerArray on /deployment/markers";
   int meshes = 0;
   for (const auto& m : markers->markers) {
@@ -110,6 +123,7 @@ TEST(NodeInterface, BadValveRequestsAreRefusedWithAMessage) {
 }
 
 TEST(NodeInterface, StepWhilePausedAdvancesTime) {
+  pausedAtStart();
   auto before = waitFor<DeploymentStatus>("/deployment/status", 30.0);
   ASSERT_TRUE(before);
   EXPECT_TRUE(before->paused);
@@ -125,6 +139,7 @@ TEST(NodeInterface, ValveServiceChangesTheInflowAndHingeFramesMove) {
   tf2_ros::TransformListener listener(buffer);
   // An imposed mass flow into the bottom compartment.
   const double flow = 2.0e-5;  // [kg/s]
+  pausedAtStart();
   const auto ok = setValve("inlet", 1, flow);
   EXPECT_TRUE(ok.success) << ok.message;
   ASSERT_TRUE(trigger("/deployment/resume"));
@@ -136,7 +151,6 @@ TEST(NodeInterface, ValveServiceChangesTheInflowAndHingeFramesMove) {
   auto first = waitFor<DeploymentStatus>("/deployment/status", 30.0);
   ASSERT_TRUE(first);
   // Every hinge frame resolves at a published time.
-  ros::Duration(0.5).sleep();
   for (const auto& name : first->hinge_names) {
     std::string error;
     EXPECT_TRUE(buffer.canTransform("deployment_base", name, ros::Time(0), ros::Duration(5.0), &error)) << name << ": " << error;
@@ -147,8 +161,13 @@ TEST(NodeInterface, ValveServiceChangesTheInflowAndHingeFramesMove) {
                                          [&](const DeploymentStatus& s) { return s.sim_time > first->sim_time + 0.01 || s.paused; });
   ASSERT_TRUE(later);
   EXPECT_GT(later->sim_time, first->sim_time);
-  ros::Duration(0.3).sleep();
-  const auto t1 = buffer.lookupTransform("deployment_base", "tube_hinge_0", ros::Time(0));
+  // The listener has a later transform than t0 (wait for it, bounded).
+  geometry_msgs::TransformStamped t1 = t0;
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (t1.header.stamp <= t0.header.stamp && ros::WallTime::now() < until) {
+    ros::WallDuration(0.01).sleep();
+    t1 = buffer.lookupTransform("deployment_base", "tube_hinge_0", ros::Time(0));
+  }
   EXPECT_GT(t1.header.stamp.toSec(), t0.header.stamp.toSec());
   const double moved = std::hypot(std::hypot(t1.transform.translation.x - t0.transform.translation.x,
                                              t1.transform.translation.y - t0.transform.translation.y),
@@ -162,10 +181,9 @@ TEST(NodeInterface, ThousandStreamedCommandsAreAppliedInOrder) {
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
   while (pub.getNumSubscribers() == 0 && ros::WallTime::now() < end) ros::WallDuration(0.01).sleep();
   ASSERT_GT(pub.getNumSubscribers(), 0u);
-  auto before = waitFor<DeploymentStatus>("/deployment/status", 30.0);
-  ASSERT_TRUE(before);
-  // Reset so that the run is live (not at its end) while the commands arrive.
-  ASSERT_TRUE(trigger("/deployment/reset"));
+  // A live run (not at its end) from t = 0, with the counters at 0 after the reset.
+  pausedAtStart();
+  ASSERT_TRUE(trigger("/deployment/resume"));
   for (int i = 1000; i >= 1; --i) {  // decreasing: only in-order application ends at 0.001
     ValveCommand c;
     c.valve = "inlet";
@@ -174,10 +192,11 @@ TEST(NodeInterface, ThousandStreamedCommandsAreAppliedInOrder) {
     pub.publish(c);
   }
   auto after = waitFor<DeploymentStatus>("/deployment/status", 60.0, [&](const DeploymentStatus& s) {
-    return s.valve_requests_applied >= before->valve_requests_applied + 1000;
+    return s.valve_requests_applied >= 1000;
   });
   ASSERT_TRUE(after) << "not every streamed command was applied";
-  EXPECT_EQ(after->valve_requests_applied, before->valve_requests_applied + 1000);
+  EXPECT_EQ(after->valve_requests_applied, 1000u);
+  EXPECT_EQ(after->valve_requests_rejected, 0u);
   ListValves list;
   ASSERT_TRUE(ros::service::call("/deployment/list_valves", list));
   ASSERT_EQ(list.response.valves.size(), 1u);
