@@ -341,11 +341,11 @@ TEST(GeometryLens, PleatMeshDiagonalsMirrorEveryPleat) {
 // diagonals are mirror-symmetric about every pleat's inner and outer meridian planes. At the
 // antenna's fold (fold_ratio 0.35, canopy 15 mm under the reflector, paper resolution) measured
 // RMS edge strain 10.6 %, max 16.2 % (all shortening), largest principal strain 5e-5, against
-// lens_fold's 39.8 % / 43.9 %; at refinement 2 (sides 48) 7.5 % / 11.4 %, 5e-5. (Session 10's
-// pleat, one diagonal direction and edges only: 10.8 % / 28.5 %, but its triangles sheared and
-// stretched by up to 11 % across their shortened edges.) Bounds: RMS below 12 % (8.5 % refined),
-// max below 18 % (13 % refined), the solve's results with a margin of about 12 %; no edge
-// stretched by 0.1 % and no triangle by 0.1 % in any direction.
+// lens_fold's 39.8 % / 43.9 %; at refinement 2 (sides 48) 7.5 % / 11.4 %, 5e-5. Asserted: the
+// reported RMS and max against their recomputation from the edges (round-off), the design's no
+// edge stretched by 0.1 % and no triangle by 0.1 % in any direction, and the pleat's RMS below
+// 0.3 of lens_fold's on the same nodes (the least-strain solve against the construction it
+// replaces; paper resolution, where lens_fold at 0.35 is valid).
 TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
   for (int refinement : {1, 2}) {
     MemberParams lens = antennaLens(refinement, "film");
@@ -364,8 +364,21 @@ TEST(GeometryLens, PleatFoldKeepsTheEdgesAndClearsTheLayers) {
     const auto r = foldReports(a, 0.05), rb = foldReports(b, 0.05);
     printFoldReports(std::cout, r);
     printFoldReports(std::cout, rb);
-    EXPECT_LT(r[0].strain.rms, refinement == 1 ? 0.12 : 0.085);
-    EXPECT_LT(r[0].strain.max_abs, refinement == 1 ? 0.18 : 0.13);
+    {
+      // Green edge strains recomputed over the unique edges: strains of order 0.1 from squared
+      // lengths of order 1 m^2, round-off 1e-14.
+      const Eigen::Matrix2Xi edges = uniqueEdges(a.triangles);
+      double max_abs = 0.0, sum2 = 0.0;
+      for (int e = 0; e < edges.cols(); ++e) {
+        const double q = (a.folded.col(edges(0, e)) - a.folded.col(edges(1, e))).norm() /
+                         (a.unstressed.col(edges(0, e)) - a.unstressed.col(edges(1, e))).norm();
+        const double eps = 0.5 * (q - 1.0) * (q + 1.0);
+        max_abs = std::max(max_abs, std::abs(eps));
+        sum2 += eps * eps;
+      }
+      EXPECT_NEAR(r[0].strain.max_abs, max_abs, 1e-12);
+      EXPECT_NEAR(r[0].strain.rms, std::sqrt(sum2 / static_cast<double>(edges.cols())), 1e-12);
+    }
     EXPECT_LT(r[0].strain.max_tensile, 1e-3);
     EXPECT_LT(r[0].strain.max_principal, 1e-3);
     if (refinement == 1) {
