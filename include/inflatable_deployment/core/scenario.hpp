@@ -293,7 +293,7 @@ struct IntegratorParams {
   double energy_blowup_factor = 1e3;         ///< pause when kinetic energy exceeds this x (work in + initial + 1 J)
   /// Runaway guard: the run pauses when a node moves faster than this in a step [m/s]; 0 =
   /// automatic: the fastest elastic wave speed of the model's membrane materials,
-  /// sqrt(E / (rho (1 - nu^2))) (344 m/s for the validation tube's film, 1,590 m/s for Kapton). A
+  /// sqrt(E / (rho (1 - nu^2))) (361 m/s for the validation tube's film, 1,660 m/s for Kapton). A
   /// node outrunning the waves that carry its loads means the mesh is being torn apart by the
   /// numerics. Checked on every step before any contact structure is sized by the new positions.
   double max_node_speed_m_s = 0.0;
