@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "crossing_reference.hpp"
 #include "inflatable_deployment/core/contact/collision_filter.hpp"
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/contact/proximity.hpp"
@@ -54,26 +55,10 @@ Vec3 correctionMomentum(const Scene& s, const Positions& unfiltered) {
   return p;
 }
 
-/// Nodes that end the step on the other side of a triangle not holding them, having passed
-/// through it (every node moving linearly from s.x to s.next), by brute force over all pairs.
-int crossingsBruteForce(const Scene& s) {
-  int count = 0;
-  for (int a = 0; a < s.x.cols(); ++a)
-    for (int t = 0; t < s.triangles.cols(); ++t) {
-      const int i = s.triangles(0, t), j = s.triangles(1, t), k = s.triangles(2, t);
-      if (a == i || a == j || a == k) continue;
-      NodeTriangleProximity p0, p1;
-      if (!nodeTriangleProximity(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(k), p0) ||
-          !nodeTriangleProximity(s.next.col(a), s.next.col(i), s.next.col(j), s.next.col(k), p1))
-        continue;
-      if (p0.signed_distance * p1.signed_distance >= 0.0) continue;  // ends on its side
-      if (nodeCrossesTriangle(s.x.col(a), s.x.col(i), s.x.col(j), s.x.col(k), s.next.col(a), s.next.col(i), s.next.col(j),
-                              s.next.col(k), 0.0)) {
-        ++count;
-      }
-    }
-  return count;
-}
+/// Nodes that pass through a triangle not holding them and end the step on its other side (every
+/// node moving linearly from s.x to s.next), by the brute-force continuous test of
+/// crossing_reference.hpp, written apart from the filter's own nodeCrossesTriangle().
+int crossingsBruteForce(const Scene& s) { return crossing_reference::crossingsBruteForce(s.triangles, s.x, s.next); }
 
 double endHeight(const Scene& s, int node, int triangle) {
   NodeTriangleProximity p;
@@ -206,13 +191,14 @@ TEST(CollisionFilter, EveryCallFindsTheCollisionOnAnyThreadCount) {
   omp_set_num_threads(threads);
 }
 
-TEST(CollisionFilter, ThreeLayersClosingAtOnceEndFreeOfCrossings) {
-  // Three parallel 6 x 6 grids 4 mm apart; the outer two close onto the middle one by 40 mm in
-  // one step (each node of the middle layer hit from both sides), with a random in-plane jitter.
+namespace {
+
+/// Three parallel 6 x 6 grids 4 mm apart; the outer two close onto the middle one by 40 mm in
+/// one step (each node of the middle layer hit from both sides), with a random in-plane jitter.
+Scene threeLayers() {
   Scene s;
   Positions grid;
   Triangles local;
-  std::vector<Positions> layers;
   const double spacing = 0.05;
   for (int layer = 0; layer < 3; ++layer) {
     contact_test::gridMesh(6, 6, [&](int i, int j) { return Vec3(i * spacing + 0.004 * layer, j * spacing, 0.004 * layer); },
@@ -231,6 +217,13 @@ TEST(CollisionFilter, ThreeLayersClosingAtOnceEndFreeOfCrossings) {
   s.next.block(2, 72, 1, 36).array() -= 0.04;  // top layer down
   for (int n = 0; n < 108; ++n) s.next(0, n) += 0.002 * std::sin(1.7 * n);
   s.inverse_mass = Eigen::VectorXd::Constant(108, 1.0 / 1e-3);
+  return s;
+}
+
+}  // namespace
+
+TEST(CollisionFilter, ThreeLayersClosingAtOnceEndFreeOfCrossings) {
+  Scene s = threeLayers();
   ASSERT_GT(crossingsBruteForce(s), 50);
   const Positions unfiltered = s.next;
   CollisionFilter filter(s.triangles, s.inverse_mass, 1e-3, 0.1);
@@ -239,6 +232,22 @@ TEST(CollisionFilter, ThreeLayersClosingAtOnceEndFreeOfCrossings) {
   EXPECT_GT(r.collisions, 50);
   EXPECT_EQ(crossingsBruteForce(s), 0);
   EXPECT_LT(correctionMomentum(s, unfiltered).norm(), 1e-12 * 1e-3 * 0.04 * 108);
+}
+
+// The same scene, counting every passage through a triangle along the linear paths, through and
+// back within the step too. Disabled: the filter tests a pair only when its signed distance
+// changes sign between x and x_next (CollisionFilter::passesThrough()), so a node that passes
+// through a triangle and comes back through it or a neighbour within the step is not seen. The
+// impulses tilt the triangles they act on, the cubic of a pair then has two roots in the step,
+// and 9 pairs of this scene do so after filtering (measured; e.g. node 48 through triangle 11 at
+// s = 0.14 of the step and back through triangle 20 at s = 0.91). The end state has no crossing;
+// the step's motion does. Enable it if the filter solves for every root of the cubic (Bridson et
+// al. 2002, 7.1).
+TEST(CollisionFilter, DISABLED_ThreeLayersClosingAtOnceNeverPassThroughDuringTheStep) {
+  Scene s = threeLayers();
+  CollisionFilter filter(s.triangles, s.inverse_mass, 1e-3, 0.1);
+  ASSERT_TRUE(filter.apply(s.x, s.next).resolved);
+  EXPECT_EQ(crossing_reference::crossingsBruteForce(s.triangles, s.x, s.next, crossing_reference::Count::Any), 0);
 }
 
 TEST(CollisionFilter, FoldOverAcrossASharedEdgeIsLeftToThePenalty) {

@@ -1,9 +1,9 @@
-/// The continuous collision filter (collision_filter.hpp) against references written here: a
-/// node crossing many hash cells in one step does not pass through a triangle (a brute-force
-/// continuous test over every pair that moved, independent of proximity.hpp), the impulse of a
-/// node hitting a free triangle has the closed-form outcome and conserves linear momentum, and a
-/// node squeezed between two closing layers goes to the rigid impact zones, which move as one
-/// body with the momentum of their nodes.
+/// The continuous collision filter (collision_filter.hpp) against references written in the
+/// tests: a node crossing many hash cells in one step does not pass through a triangle (the
+/// brute-force continuous test of crossing_reference.hpp over every pair that moved), the
+/// impulse of a node hitting a free triangle has the closed-form outcome and conserves linear
+/// momentum, and a node squeezed between two closing layers goes to the rigid impact zones, which
+/// move as one body with the momentum of their nodes.
 
 #include <gtest/gtest.h>
 
@@ -13,87 +13,16 @@
 #include <cmath>
 #include <vector>
 
+#include "crossing_reference.hpp"
 #include "inflatable_deployment/core/contact/collision_filter.hpp"
 #include "test_contact_helpers.hpp"
 
 using namespace inflatable_deployment::core;
 using namespace inflatable_deployment::core::contact;
+using crossing_reference::barycentric;
+using crossing_reference::crossingsBruteForce;
 
 namespace {
-
-/// Samples of the brute-force continuous test per pair and step (the path parameter s in [0, 1]).
-constexpr int kSamples = 4000;
-
-/// Barycentric weights of the projection of p onto the plane of (a, b, c), by the normal
-/// equations of p - a = u (b - a) + v (c - a) (written here, not taken from proximity.hpp).
-Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 e1 = b - a, e2 = c - a, d = p - a;
-  const double g11 = e1.dot(e1), g12 = e1.dot(e2), g22 = e2.dot(e2);
-  const double r1 = d.dot(e1), r2 = d.dot(e2);
-  const double det = g11 * g22 - g12 * g12;
-  const double u = (g22 * r1 - g12 * r2) / det, v = (g11 * r2 - g12 * r1) / det;
-  return Vec3(1.0 - u - v, u, v);
-}
-
-/// Node a passes through triangle (i, j, k) while all four move linearly from x to x_next: the
-/// signed volume f(s) = (p_a - p_i) . ((p_j - p_i) x (p_k - p_i)), a cubic in s, changes sign at a
-/// root found by dense sampling and bisection, with p_a(s) strictly inside the triangle then
-/// (every weight > 1e-9: a node grazing an edge is not a passage through the face).
-bool passesThroughBruteForce(const Positions& x, const Positions& x_next, int a, int i, int j, int k) {
-  auto at = [&](int n, double s) -> Vec3 { return x.col(n) + s * (x_next.col(n) - x.col(n)); };
-  auto volume = [&](double s) {
-    const Vec3 pi = at(i, s);
-    return (at(a, s) - pi).dot((at(j, s) - pi).cross(at(k, s) - pi));
-  };
-  // Bracket each change of sign between the last sample of nonzero volume and the next one of the
-  // other sign (a sample can land exactly on a root, f = 0), then bisect.
-  double s0 = 0.0, f0 = volume(0.0);
-  for (int q = 1; q <= kSamples; ++q) {
-    const double s1 = static_cast<double>(q) / kSamples, f1 = volume(s1);
-    if (f1 == 0.0) continue;
-    if (f0 != 0.0 && (f0 < 0.0) != (f1 < 0.0)) {
-      double lo = s0, hi = s1;
-      for (int it = 0; it < 80; ++it) {
-        const double mid = 0.5 * (lo + hi), fm = volume(mid);
-        if (fm == 0.0) {
-          lo = hi = mid;
-          break;
-        }
-        if ((fm < 0.0) == (f0 < 0.0)) {
-          lo = mid;
-        } else {
-          hi = mid;
-        }
-      }
-      const double s = 0.5 * (lo + hi);
-      const Vec3 w = barycentric(at(a, s), at(i, s), at(j, s), at(k, s));
-      if (w.minCoeff() > 1e-9) return true;
-    }
-    s0 = s1;
-    f0 = f1;
-  }
-  return false;
-}
-
-/// Every (node, triangle not holding it) pair of which some node moved over the step, tested by
-/// passesThroughBruteForce(). A pair none of whose nodes moved keeps its signed volume (x is free
-/// of crossings), so the others need no test.
-int crossingsBruteForce(const Triangles& triangles, const Positions& x, const Positions& x_next) {
-  const int n = static_cast<int>(x.cols());
-  std::vector<char> moved(static_cast<std::size_t>(n), 0);
-  for (int q = 0; q < n; ++q) moved[static_cast<std::size_t>(q)] = (x.col(q) != x_next.col(q));
-  int count = 0;
-  for (int t = 0; t < triangles.cols(); ++t) {
-    const int i = triangles(0, t), j = triangles(1, t), k = triangles(2, t);
-    const bool triangle_moved = moved[static_cast<std::size_t>(i)] || moved[static_cast<std::size_t>(j)] || moved[static_cast<std::size_t>(k)];
-    for (int a = 0; a < n; ++a) {
-      if (a == i || a == j || a == k) continue;
-      if (!triangle_moved && !moved[static_cast<std::size_t>(a)]) continue;
-      if (passesThroughBruteForce(x, x_next, a, i, j, k)) ++count;
-    }
-  }
-  return count;
-}
 
 /// sum_n m_n x_n over the movable nodes [kg m] (the momentum of the step times dt).
 Vec3 massMoment(const Positions& x, const Eigen::VectorXd& inverse_mass) {
