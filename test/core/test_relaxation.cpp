@@ -36,7 +36,7 @@ std::string number(double v) {
 /// base, with a 2 g weight (a rigid body) on its tip ring if `weight`. No gas (vacuum, so no
 /// pressure load as its volume changes), no contact, no hinges, no damping, wrinkling off (the
 /// exact solution has zero hoop stress, the tension-field model's boundary).
-std::string hangingTube(int relaxation_steps, double tolerance, bool weight = false) {
+std::string hangingTube(int relaxation_steps, double tolerance, bool weight = false, const std::string& scope = "global") {
   const std::string body =
       weight ? "rigid_bodies:\n  - {name: weight, member: tube, attach: tip_ring, mass_kg: 0.002, radius_m: 0.02, height_m: 0.01}\n" : "";
   return R"(
@@ -55,7 +55,7 @@ hinges: {enabled: false}
 contact: {enabled: false}
 gravity: {enabled: true, acceleration_m_s2: [0.0, 0.0, )" + number(kGravity) + R"(]}
 integrator: {duration_s: 0.01, threads: 1, relaxation_steps: )" + std::to_string(relaxation_steps) +
-         R"(, relaxation_tolerance: )" + number(tolerance) + R"(}
+         R"(, relaxation_scope: )" + scope + R"(, relaxation_tolerance: )" + number(tolerance) + R"(}
 )";
 }
 
@@ -107,8 +107,8 @@ namespace {
 /// for the energy spread over modes and the last peak's phase, and is still a hundredth of the
 /// linear (Hooke) solution's distance from SVK's (about 1 % of d here). The first step from rest
 /// moves a node by (omega dt)^2 < 4 times its distance from equilibrium: 1e-3 d.
-void expectClosedFormEquilibrium(bool weight) {
-  DeploymentSession session(loadScenarioText(hangingTube(20000, 1e-10, weight)));
+void expectClosedFormEquilibrium(bool weight, const std::string& scope = "global") {
+  DeploymentSession session(loadScenarioText(hangingTube(20000, 1e-10, weight, scope)));
   const DeploymentSession::Relaxation& r = session.relaxation();
   std::printf("relaxation: %d steps, %d peaks, converged %d, strain %.6g J\n", r.steps, r.peaks, r.converged, r.strain_after_j);
   ASSERT_TRUE(r.reason.empty()) << r.reason;
@@ -163,8 +163,21 @@ TEST(Relaxation, HangingTubeSettlesAtTheClosedFormEquilibrium) { expectClosedFor
 // 2.068 mm, the last band stretched 12 % more than the weight does); and at its end
 // Simulator::reset() puts the body back at its folded centre of mass while only the node positions
 // are restored, so the first step of the run snaps the tip ring back by the whole relaxed
-// displacement (measured 2.16 mm). Enable it with the fix in session.cpp.
+// displacement (measured 2.16 mm). With both handled in relax() (the body stopped and taken back
+// with its group's nodes, and its settled pose kept over the reset), measured: tip within 3.6e-5
+// of the closed form, first step 1.9e-9 m. Enable it with that fix.
 TEST(Relaxation, DISABLED_HangingTubeWithARigidWeightSettlesAtTheClosedFormEquilibrium) { expectClosedFormEquilibrium(true); }
+
+// The same under relaxation_scope: member (the tube is the only member). Disabled: it runs away
+// (measured: the guard's max_node_speed pauses it after 572 steps, 202 peaks, strain 0.024 J
+// against 2e-5 J at equilibrium). Stopping a member where it is at a peak, x_prev = x, sets the
+// central differences' energy 1/2 m ((x - x_prev)/dt)^2 + 1/2 x^T K x_prev to 1/2 x^T K x, which
+// is larger for a mode with omega dt > sqrt(2) (a period-2 mode: k / (4 m / dt^2 - k) times
+// larger), and the automatic step (0.9 of the conservative limit) leaves such modes in this
+// mesh. Stopping at the midpoint of the last step, x = x_prev = (x + x_prev) / 2, lowers that
+// energy by 1/2 d^T (M / dt^2 - K / 4) d >= 0, d = x - x_prev, for every stable mode (measured
+// with it: 143 steps, tip within 3.6e-6 of the closed form). Enable it with that fix.
+TEST(Relaxation, DISABLED_HangingTubeSettlesAtTheClosedFormEquilibriumMemberByMember) { expectClosedFormEquilibrium(false, "member"); }
 
 // A relaxation stopped by relaxation_steps before any kinetic-energy peak is that many plain
 // explicit steps from the folded start (no node was stopped): a session without relaxation,
