@@ -1,5 +1,5 @@
 // IAE antenna (METHOD.md 1.5) at t = 0: the folded start the gas network, the pressure load and
-// the membrane see (IDP_DIAG_SET="key=value;..." applies overrides; the figures are printed).
+// the membrane see.
 // Every compartment's volume as the gas network builds it (its triangles and signed caps)
 // equals the geometry's (the assembly's compartment), folded and unstressed, and is positive
 // folded; unstressed, the tubes' and the torus's equal the closed forms of their polyhedral meshes
@@ -29,18 +29,7 @@
 using namespace inflatable_deployment::core;
 
 TEST(AntennaDeployment, FoldedStartVolumesAgreeWithTheGeometryAndTheClosedForms) {
-  std::vector<ScenarioOverride> overrides;
-  if (const char* env = std::getenv("IDP_DIAG_SET")) {
-    std::string text(env);
-    size_t start = 0;
-    while (start < text.size()) {
-      size_t end = text.find(';', start);
-      if (end == std::string::npos) end = text.size();
-      overrides.push_back(parseOverride(text.substr(start, end - start)));
-      start = end + 1;
-    }
-  }
-  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml", overrides);
+  const Scenario scenario = loadScenarioFile(std::string(IDP_SOURCE_DIR) + "/config/iae_antenna.yaml");
   const Assembly assembly = buildAssembly(scenario);
   const Model model = buildModel(scenario, assembly);
   printFoldReports(std::cout, foldReports(assembly, 0.01));

@@ -35,8 +35,7 @@ TEST(ValidationTube, InflatesWithGasConservedThroughTheCoupledRun) {
   ASSERT_EQ(state.hinge_included_angle_rad.size(), 1u);
   ASSERT_EQ(state.compartment_pressure.size(), 2u);
 
-  const char* env = std::getenv("IDP_TUBE_DURATION_S");
-  const double duration = env != nullptr ? std::atof(env) : 0.12;
+  const double duration = 0.12;  // [s] past the passage's opening (0.062 s without contact)
   const double ambient = scenario.gas.ambient_pressure_pa;
   const double r = model->assembly.hinges[0].section_radius_m;
   // The deflection measured here from the node positions: each half's axis the chord from its
