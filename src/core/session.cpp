@@ -124,6 +124,16 @@ void DeploymentSession::relax() {
           state_.node_position.middleCols(first, count) = state_.node_position_prev.middleCols(first, count);
         }
         state_.node_velocity.middleCols(first, count).setZero();
+        // A rigid body keeps its own state (centre of mass, orientation, angular momentum): stopped
+        // with the group its nodes belong to, taken back a step like them under the global scope.
+        for (std::size_t b = 0; b < model_->rigid_bodies.size(); ++b) {
+          const IndexList& nodes = model_->rigid_bodies[b].nodes;
+          if (nodes.empty() || nodes.front() < first || nodes.front() >= first + count) continue;
+          const int i = static_cast<int>(b);
+          if (!per_member) state_.rigid_body_position.col(i) = state_.rigid_body_position_prev.col(i);
+          state_.rigid_body_position_prev.col(i) = state_.rigid_body_position.col(i);
+          state_.rigid_body_angular_momentum.col(i).setZero();
+        }
         settled[g] = previous[g] < tolerance;
         previous[g] = 0.0;
       } else {
@@ -150,10 +160,16 @@ void DeploymentSession::relax() {
   }
   // The run starts at rest from the relaxed positions (t = 0, fresh books, residual gas).
   const Positions relaxed = state_.node_position;
+  const Eigen::Matrix3Xd body_position = state_.rigid_body_position;
+  const Eigen::Matrix4Xd body_orientation = state_.rigid_body_orientation;
   state_ = State();
   impl_->simulator->reset(state_);
   state_.node_position = relaxed;
   state_.node_position_prev = relaxed;
+  // The rigid bodies where they settled, at rest (reset() put them back at their folded pose).
+  state_.rigid_body_position = body_position;
+  state_.rigid_body_position_prev = body_position;
+  state_.rigid_body_orientation = body_orientation;
   initializeGasState(impl_->pressure->gasModel(), state_.node_position, state_);
 }
 

@@ -156,17 +156,13 @@ void expectClosedFormEquilibrium(bool weight, const std::string& scope = "global
 // tip 0.495146 mm against 0.495151 mm, 1e-5 of it).
 TEST(Relaxation, HangingTubeSettlesAtTheClosedFormEquilibrium) { expectClosedFormEquilibrium(false); }
 
-// The same with a 2 g rigid body on the tip ring. Disabled: the relaxation does not handle
-// rigid bodies (session.cpp relax()). At a kinetic-energy peak it takes the nodes back a step and
-// zeroes their velocities but leaves State::rigid_body_position / _prev / angular momentum as they
-// are, so the body keeps its momentum (measured: the tip 2.164 mm down against the closed form's
-// 2.068 mm, the last band stretched 12 % more than the weight does); and at its end
-// Simulator::reset() puts the body back at its folded centre of mass while only the node positions
-// are restored, so the first step of the run snaps the tip ring back by the whole relaxed
-// displacement (measured 2.16 mm). With both handled in relax() (the body stopped and taken back
-// with its group's nodes, and its settled pose kept over the reset), measured: tip within 3.6e-5
-// of the closed form, first step 1.9e-9 m. Enable it with that fix.
-TEST(Relaxation, DISABLED_HangingTubeWithARigidWeightSettlesAtTheClosedFormEquilibrium) { expectClosedFormEquilibrium(true); }
+// The same with a 2 g rigid body on the tip ring: the relaxation stops the body with its group's
+// nodes (its centre of mass back a step with them under the global scope, its angular momentum
+// zeroed) and the run starts from the body's settled pose, so the tip settles at the closed form
+// with the weight and the first step of the run does not move it (measured: tip within 3.6e-5 of
+// the closed form, first step 1.9e-9 m; without the body handled, 2.164 mm against 2.068 mm and a
+// 2.16 mm snap back on the first step).
+TEST(Relaxation, HangingTubeWithARigidWeightSettlesAtTheClosedFormEquilibrium) { expectClosedFormEquilibrium(true); }
 
 // The same under relaxation_scope: member (the tube is the only member). Disabled: it runs away
 // (measured: the guard's max_node_speed pauses it after 572 steps, 202 peaks, strain 0.024 J
