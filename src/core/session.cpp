@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <mutex>
 
 #include "inflatable_deployment/core/contact/contact_term.hpp"
 #include "inflatable_deployment/core/errors.hpp"
@@ -21,6 +20,7 @@ ValveCommand toCommand(const ValveRequest& request) {
   ValveCommand c;
   c.valve = request.valve;
   c.value = request.value;
+  c.stamp_s = request.stamp_s;
   switch (request.kind) {
     case ValveRequest::Kind::OpenFraction: c.action = ValveAction::SetFraction; break;
     case ValveRequest::Kind::MassFlow: c.action = ValveAction::SetMassFlow; break;
@@ -40,9 +40,7 @@ std::shared_ptr<const Model> compile(const Scenario& scenario) {
 struct DeploymentSession::Impl {
   std::unique_ptr<Simulator> simulator;
   PressureTerm* pressure = nullptr;            // owned by the simulator
-  std::mutex queue_mutex;                      // guards queue
-  std::vector<ValveRequest> queue;             // requests from any thread, in the order received
-  std::vector<ValveRequest> drained;           // scratch of step()
+  ValveCommandQueue queue;                     // requests from any thread
   std::atomic<unsigned long long> applied{0};
   std::atomic<unsigned long long> rejected{0};
 };
@@ -66,12 +64,9 @@ DeploymentSession::DeploymentSession(const Scenario& scenario) : model_(compile(
 DeploymentSession::~DeploymentSession() = default;
 
 void DeploymentSession::reset() {
-  {
-    std::lock_guard<std::mutex> lock(impl_->queue_mutex);
-    impl_->queue.clear();
-    impl_->applied = 0;
-    impl_->rejected = 0;
-  }
+  impl_->queue.clear();
+  impl_->applied = 0;
+  impl_->rejected = 0;
   state_ = State();
   impl_->simulator->reset(state_);
   initializeGasState(impl_->pressure->gasModel(), state_.node_position, state_);
@@ -179,28 +174,10 @@ bool DeploymentSession::step() {
   // request always wins over a schedule entry of the same step).
   const GasModel& gas = impl_->pressure->gasModel();
   applyValveSchedule(gas, state_, state_.time_s, timeStep());
-  {
-    std::lock_guard<std::mutex> lock(impl_->queue_mutex);
-    impl_->drained.swap(impl_->queue);
-  }
-  if (!impl_->drained.empty()) {
-    const size_t nv = gas.valves.size();
-    state_.valve_command_applied_s.resize(nv, -1.0);
-    state_.valve_command_stamp_s.resize(nv, 0.0);
-    for (const ValveRequest& request : impl_->drained) {
-      std::string error;
-      if (applyValveCommand(gas, state_, toCommand(request), &error)) {
-        ++impl_->applied;
-        const size_t v = static_cast<size_t>(gas.valveIndex(request.valve));
-        state_.valve_command_applied_s[v] = state_.time_s;
-        state_.valve_command_stamp_s[v] = request.stamp_s;
-      } else {
-        ++impl_->rejected;
-        ++state_.valve_commands_rejected;
-        state_.valve_command_last_error = error;
-      }
-    }
-    impl_->drained.clear();
+  if (impl_->queue.size() > 0) {
+    const long long rejected_before = state_.valve_commands_rejected;
+    impl_->applied += static_cast<unsigned long long>(impl_->queue.applyPending(gas, state_));
+    impl_->rejected += static_cast<unsigned long long>(state_.valve_commands_rejected - rejected_before);
   }
   return impl_->simulator->step(state_);
 }
@@ -228,17 +205,13 @@ bool DeploymentSession::queueValveRequest(const ValveRequest& request, std::stri
     if (error) *error = message;
     return false;
   }
-  std::lock_guard<std::mutex> lock(impl_->queue_mutex);
-  impl_->queue.push_back(request);
+  impl_->queue.push(toCommand(request));
   return true;
 }
 
 void DeploymentSession::countRejectedRequest() { ++impl_->rejected; }
 
-size_t DeploymentSession::pendingValveRequests() const {
-  std::lock_guard<std::mutex> lock(impl_->queue_mutex);
-  return impl_->queue.size();
-}
+size_t DeploymentSession::pendingValveRequests() const { return impl_->queue.size(); }
 unsigned long long DeploymentSession::valveRequestsApplied() const { return impl_->applied; }
 unsigned long long DeploymentSession::valveRequestsRejected() const { return impl_->rejected; }
 

@@ -100,8 +100,8 @@ struct State {
   std::vector<double> valve_mass_flow_setpoint;    ///< [kg/s]
   std::vector<double> valve_target_pressure;       ///< [Pa]
   std::vector<double> valve_mass_flow;             ///< current flow into the compartment [kg/s]
-  std::vector<double> valve_command_applied_s;     ///< time of the step that applied the valve's last run-time request, < 0 if none [s] (DeploymentSession)
-  std::vector<double> valve_command_stamp_s;       ///< that request's stamp (ValveRequest::stamp_s) [s]
+  std::vector<double> valve_command_applied_s;     ///< time of the step that applied the valve's last run-time command, < 0 if none [s] (ValveCommandQueue::applyPending)
+  std::vector<double> valve_command_stamp_s;       ///< that command's stamp (ValveCommand::stamp_s) [s]
   std::vector<double> passage_open_fraction;       ///< [0, 1]
   std::vector<double> passage_opened_at_s;         ///< first time open, < 0 if never [s]
   std::vector<double> passage_mass_flow;           ///< from -> to [kg/s]

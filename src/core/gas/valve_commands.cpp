@@ -121,10 +121,16 @@ int ValveCommandQueue::applyPending(const GasModel& model, State& state, std::ve
     queue_.clear();
   }
   int applied = 0;
+  const size_t nv = model.valves.size();
+  state.valve_command_applied_s.resize(nv, -1.0);
+  state.valve_command_stamp_s.resize(nv, 0.0);
   for (const ValveCommand& command : drained_) {
     std::string error;
     if (applyValveCommand(model, state, command, &error)) {
       ++applied;
+      const size_t v = static_cast<size_t>(model.valveIndex(command.valve));
+      state.valve_command_applied_s[v] = state.time_s;
+      state.valve_command_stamp_s[v] = command.stamp_s;
     } else {
       ++state.valve_commands_rejected;
       state.valve_command_last_error = error;
@@ -133,6 +139,11 @@ int ValveCommandQueue::applyPending(const GasModel& model, State& state, std::ve
   }
   drained_.clear();
   return applied;
+}
+
+void ValveCommandQueue::clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_.clear();
 }
 
 size_t ValveCommandQueue::size() const {

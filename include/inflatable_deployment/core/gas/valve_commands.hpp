@@ -39,6 +39,7 @@ struct ValveCommand {
   std::string valve;                             ///< valve name
   ValveAction action = ValveAction::SetFraction;
   double value = 0.0;                            ///< fraction [-], mass flow [kg/s] or pressure [Pa]
+  double stamp_s = 0.0;                          ///< the sender's stamp [s] (kept in State::valve_command_stamp_s)
 };
 
 /// "" if the command is valid for this model, otherwise a one-line message saying why not
@@ -64,10 +65,13 @@ class ValveCommandQueue {
   void push(const ValveCommand& command);
   /// Removes and returns every queued command, in the order received (thread-safe).
   std::vector<ValveCommand> drain();
-  /// Drains and applies in order; rejected commands are counted in
-  /// state.valve_commands_rejected, their message kept in state.valve_command_last_error and
-  /// appended to *errors if non-null. Returns the number applied.
+  /// Drains and applies in order; each applied command's valve records state.time_s and the
+  /// command's stamp (State::valve_command_applied_s / valve_command_stamp_s); rejected commands
+  /// are counted in state.valve_commands_rejected, their message kept in
+  /// state.valve_command_last_error and appended to *errors if non-null. Returns the number applied.
   int applyPending(const GasModel& model, State& state, std::vector<std::string>* errors = nullptr);
+  /// Drops every queued command (thread-safe).
+  void clear();
   size_t size() const;
 
  private:
