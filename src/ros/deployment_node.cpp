@@ -332,19 +332,10 @@ void DeploymentNode::publishState(const ros::WallTimerEvent&) {
   status_pub_.publish(status);
 }
 
-namespace {
-// The answer to a valve request the run no longer takes, or "" if it takes them.
-std::string closedFor(const std::string& pause_reason, bool finished, bool guard) {
-  if (finished || guard) return "refused: " + pause_reason;
-  return "";
-}
-}  // namespace
-
 bool DeploymentNode::onSetValve(SetValve::Request& req, SetValve::Response& res) {
   core::ValveRequest request;
   std::string error;
-  const Phase phase = static_cast<Phase>(phase_.load());
-  const std::string closed = closedFor(pauseReasonForServices(), phase == Phase::Finished, phase == Phase::GuardPaused);
+  const std::string closed = closedForRequests();
   if (!closed.empty()) {
     session_->countRejectedRequest();
     res.success = false;
@@ -357,6 +348,11 @@ bool DeploymentNode::onSetValve(SetValve::Request& req, SetValve::Response& res)
   res.message = res.success ? "queued: applied before the next step" : error;
   if (!res.success) ROS_WARN("set_valve refused: %s", error.c_str());
   return true;
+}
+
+std::string DeploymentNode::closedForRequests() const {
+  if (static_cast<Phase>(phase_.load()) == Phase::Running) return "";  // the common case: no lock
+  return "refused: " + pauseReasonForServices();
 }
 
 std::string DeploymentNode::pauseReasonForServices() const {
@@ -439,8 +435,7 @@ bool DeploymentNode::onStep(std_srvs::Trigger::Request&, std_srvs::Trigger::Resp
 void DeploymentNode::onValveCommand(const ValveCommand::ConstPtr& msg) {
   core::ValveRequest request;
   std::string error;
-  const Phase phase = static_cast<Phase>(phase_.load());
-  const std::string closed = closedFor(pauseReasonForServices(), phase == Phase::Finished, phase == Phase::GuardPaused);
+  const std::string closed = closedForRequests();
   if (!closed.empty()) {
     session_->countRejectedRequest();
     ROS_WARN_THROTTLE(1.0, "valve command %s", closed.c_str());

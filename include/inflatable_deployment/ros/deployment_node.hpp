@@ -68,6 +68,8 @@ class DeploymentNode {
   std::string pauseReason() const;
   /// The snapshot's pause reason (any thread).
   std::string pauseReasonForServices() const;
+  /// "" while valve requests are taken, else why not ("refused: " and the end or guard reason).
+  std::string closedForRequests() const;
   /// Waits up to `timeout_s` of wall time until `done(snapshot)` holds; true if it did.
   bool waitForSnapshot(const std::function<bool(const Snapshot&)>& done, double timeout_s);
   /// The stamp of published state: the state's time, or the advancing hold clock once finished.
