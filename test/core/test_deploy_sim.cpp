@@ -22,6 +22,8 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
+
 namespace {
 
 const std::string kScenario = std::string(IDP_SOURCE_DIR) + "/config/tube_validation.yaml";
@@ -58,45 +60,15 @@ std::string slurp(const std::string& path) {
 }
 
 // Starts deploy_sim with `args`; stdout/stderr to `log`. Returns the child pid.
-pid_t start(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    FILE* out = std::freopen(log.c_str(), "w", stdout);
-    (void)out;
-    ::dup2(::fileno(stdout), 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(IDP_DEPLOY_SIM));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(IDP_DEPLOY_SIM, argv.data());
-    std::_Exit(127);
-  }
-  return pid;
-}
+pid_t start(const std::vector<std::string>& args, const std::string& log) { return idp_test::startChild(IDP_DEPLOY_SIM, args, log); }
 
 // Waits for the child's exit: its code, or -signal if a signal ended it. A hang guard of
 // `timeout_s` (far above any run here, loaded machine included) kills the child and fails the test
 // instead of hanging it (returns -1000).
 int waitExit(pid_t pid, bool* signalled = nullptr, double timeout_s = 600.0) {
-  int status = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  for (;;) {
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) break;
-    if (r < 0) {
-      ADD_FAILURE() << "waitpid failed for " << pid;
-      return -1000;
-    }
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      ADD_FAILURE() << "deploy_sim (pid " << pid << ") did not exit within " << timeout_s << " s; killed";
-      return -1000;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (signalled) *signalled = WIFSIGNALED(status);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  const int code = idp_test::waitChild(pid, timeout_s, signalled);
+  if (code == idp_test::kChildTimedOut) ADD_FAILURE() << "deploy_sim (pid " << pid << ") did not exit within " << timeout_s << " s; killed";
+  return code;
 }
 
 /// A CSV's header fields and data rows (fields as text).

@@ -22,6 +22,8 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
+
 namespace {
 
 const std::string kScenario = std::string(IDP_SOURCE_DIR) + "/config/tube_validation.yaml";
@@ -52,29 +54,8 @@ struct TempDir {
 /// Runs deploy_sim with `args`; its output to `log`. Returns the exit code, or -1 after killing
 /// it if it takes longer than `timeout_s` (a hang fails the test instead of stalling it).
 int runDeploySim(const std::vector<std::string>& args, const std::string& log, double timeout_s) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    FILE* out = std::freopen(log.c_str(), "w", stdout);
-    (void)out;
-    ::dup2(::fileno(stdout), 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(IDP_DEPLOY_SIM));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(IDP_DEPLOY_SIM, argv.data());
-    std::_Exit(127);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_s) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  const int code = idp_test::waitChild(idp_test::startChild(IDP_DEPLOY_SIM, args, log), timeout_s);
+  return code == idp_test::kChildTimedOut ? -1 : code;
 }
 
 /// One CSV: the header's column names and every row as text fields.

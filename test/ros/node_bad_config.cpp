@@ -2,11 +2,12 @@
 // YAML at all, bad node parameter) exits non-zero before it starts, with a message naming the key.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
 #include <sstream>
+
+#include "../core/child_process.hpp"
 
 namespace {
 
@@ -26,23 +27,12 @@ int runNode(const std::string& name, const std::string& scenario_text, std::stri
   const std::string file = "/tmp/idp_bad_" + name + "_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(file) << scenario_text;
   const std::string out = file + ".log";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    FILE* f = std::freopen(out.c_str(), "w", stdout);
-    (void)f;
-    ::dup2(::fileno(stdout), 2);
-    std::vector<std::string> args = {IDP_DEPLOYMENT_NODE, "__name:=bad_" + name, "_scenario:=" + file};
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(IDP_DEPLOYMENT_NODE, argv.data());
-    std::_Exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  std::vector<std::string> args = {"__name:=bad_" + name, "_scenario:=" + file};
+  args.insert(args.end(), extra.begin(), extra.end());
+  // A node that starts instead of refusing is killed after the wait (and fails the test).
+  const int code = idp_test::waitChild(idp_test::startChild(IDP_DEPLOYMENT_NODE, args, out), 60.0);
   *log = slurp(out);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return code;
 }
 
 void expectRefused(const std::string& name, const std::string& text, const std::string& key,

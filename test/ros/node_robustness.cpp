@@ -21,6 +21,7 @@
 #include "inflatable_deployment/ListValves.h"
 #include "inflatable_deployment/SetValve.h"
 #include "inflatable_deployment/ValveCommand.h"
+#include "../core/child_process.hpp"
 
 using namespace inflatable_deployment;
 
@@ -44,15 +45,7 @@ class Node {
     all.insert(all.end(), sets.begin(), sets.end());
     nh.setParam(name_ + "/set", all);
     log_ = "/tmp/idp_robust_" + name + "_" + std::to_string(::getpid()) + ".log";
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      FILE* f = std::freopen(log_.c_str(), "w", stdout);
-      (void)f;
-      ::dup2(::fileno(stdout), 2);
-      const std::string remap = "__name:=" + name;
-      ::execl(IDP_DEPLOYMENT_NODE, IDP_DEPLOYMENT_NODE, remap.c_str(), static_cast<char*>(nullptr));
-      std::_Exit(127);
-    }
+    pid_ = idp_test::startChild(IDP_DEPLOYMENT_NODE, {"__name:=" + name}, log_);
     up_ = ros::service::waitForService(name_ + "/step", ros::Duration(kWaitS));
   }
   ~Node() {
@@ -77,20 +70,15 @@ class Node {
     }
     return -1.0;
   }
-  // SIGINT, then the wall time until it exited [s] (-1 if not within kWaitS) and its exit code.
+  // SIGINT, then the wall time until it exited [s] (-1 if not within kWaitS: then killed) and its
+  // exit code.
   double interrupt(int* code) {
     const auto start = std::chrono::steady_clock::now();
     ::kill(pid_, SIGINT);
-    int status = 0;
-    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < kWaitS) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        *code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return -1.0;
+    *code = idp_test::waitChild(pid_, kWaitS);
+    exited_ = true;
+    if (*code == idp_test::kChildTimedOut) return -1.0;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   std_srvs::Trigger::Response trigger(const std::string& service) const {
